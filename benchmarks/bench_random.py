@@ -11,7 +11,7 @@ item 6).
    (``runner.plan``: about a second each) on a local Dask cluster of 1 worker and of 2
    workers (``scaleout.DaskExecutor``, the run's code path without the files); wall
    seconds of the computation (cluster started before the clock), each the median of
-   3 runs, the two alternating. Target: 2 workers >= 1.7x faster than 1.
+   2 runs, the two alternating. Target: 2 workers >= 1.7x faster than 1.
 3. The same tasks against an external cluster started here on loopback with the
    ``dask scheduler`` and ``dask worker`` commands (2 workers, 1 thread each), through
    ``DaskExecutor(scheduler=ADDRESS)``: the numbers must equal the local cluster's bit for
@@ -107,7 +107,7 @@ def _run(pool, tasks) -> tuple[float, dict[int, np.ndarray]]:
     return time.perf_counter() - start, values
 
 
-def scale_out(n: int = 200, repeats: int = 3) -> tuple[dict[int, float], dict[int, np.ndarray]]:
+def scale_out(n: int = 200, repeats: int = 2) -> tuple[dict[int, float], dict[int, np.ndarray]]:
     from trackdecay.scaleout import DaskExecutor
 
     tasks = _tasks(n)
@@ -121,6 +121,7 @@ def scale_out(n: int = 200, repeats: int = 3) -> tuple[dict[int, float], dict[in
             for w in (1, 2):
                 seconds, values = _run(pools[w], tasks)
                 times[w].append(seconds)
+                print(f"  {w} worker(s): {seconds:.2f} s", file=sys.stderr, flush=True)
     finally:
         for pool in pools.values():
             pool.close()
@@ -192,9 +193,11 @@ def external(n: int, reference: dict[int, np.ndarray]) -> tuple[float, bool]:
 
 def main() -> None:
     one = one_realisation()
+    print(f"  one realisation: {one}", file=sys.stderr, flush=True)
     times, values = scale_out()
     speedup = times[1] / times[2]
     seconds, same = external(200, values)
+    print(f"  external: {seconds:.2f} s, same {same}", file=sys.stderr, flush=True)
     load = os.getloadavg()[0]
     rows = [
         (

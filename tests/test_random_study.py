@@ -178,6 +178,15 @@ def test_interrupted_run_resumes_from_the_zarr_store(
     _same(resumed.dataset, fresh.dataset)
     again = runner.run_study(study, out, progress=False, report=False, force=True)
     assert (again.computed, again.reused) == (0, 6)
+    # two more realisations: the tasks 0-1 .. 6-7 and the regular track's are reused
+    grown = config.loads(RANDOM.replace("realisations = 9", "realisations = 11"))
+    more = runner.run_study(grown, out, progress=False, report=False)
+    assert (more.computed, more.reused) == (2, 5)
+    assert more.dataset.sizes["sample"] == 11
+    assert np.array_equal(
+        more.dataset["random_tdr"].isel(sample=slice(0, 9)).values,
+        resumed.dataset["random_tdr"].values,
+    )
 
 
 def test_report_draws_the_percentile_bands(tmp_path: Path) -> None:

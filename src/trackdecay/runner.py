@@ -148,7 +148,9 @@ def plan(study: config.Study) -> list[Task]:
         for scenario, c in zip(study.scenarios, coords, strict=True):
             for start in range(0, random.realisations, size):
                 stop = min(start + size, random.realisations)
-                part = dataclasses.replace(random, samples=(start, stop))
+                # a task names only its own realisations (not how many the study has), so
+                # a study grown by more realisations reuses the finished tasks
+                part = dataclasses.replace(random, realisations=stop, samples=(start, stop))
                 one = dataclasses.replace(settings, outputs=("random",), random=part)
                 label = f"realisations {start}-{stop - 1} ({scenario.label})"
                 tasks.append(Task(label, dims, c, scenario.track, one))
