@@ -404,7 +404,8 @@ class Damper:
         return dampers.parallel_stiffness(omega, self._chain_data(damped))
 
     def transfer_functions(self, omega: ArrayLike, damped: bool = True) -> NDArray[np.complex128]:
-        """``H_j = z_j / w`` of every mass, shape (n_masses, *omega.shape), order of ``masses``."""
+        """``H_j = z_j / w`` of every mass, shape ``(n_masses, *omega.shape)``, order of
+        ``masses``."""
         rows = [dampers.absorber_transfer(omega, m, k) for m, k in self._chain_data(damped)]
         return rows[0] if len(rows) == 1 else np.concatenate(rows, axis=0)
 

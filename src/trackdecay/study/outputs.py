@@ -105,7 +105,7 @@ class StudyRun:
     data, coords : dict
         Variables and coordinates of the Dataset, as ``xarray.Dataset`` takes them.
     solvers : set of str
-        :meth:`SolverInfo.describe` of every response computed.
+        :meth:`~trackdecay.response.SolverInfo.describe` of every response computed.
     receptance : ndarray of complex, shape (n_scenario, n_position, n_freq), or None
         The study-damping receptance, once the ``receptance`` output has run [m/N].
     """
@@ -161,7 +161,7 @@ class StudyRun:
 
     @property
     def tracks(self) -> list[Track]:
-        """Each scenario's track, in the order of :attr:`keys`."""
+        """Each scenario's track, in the order of ``keys``."""
         return [self.grid.tracks[k] for k in self.keys]
 
     @property
@@ -180,7 +180,7 @@ class StudyRun:
     def add_per_scenario(
         self, name: str, dims: Sequence[str], values: Any, attrs: dict[str, Any]
     ) -> None:
-        """A data variable with one row per scenario: ``values`` shape (n_scenario, *dims).
+        """A data variable with one row per scenario: ``values`` shape ``(n_scenario, *dims)``.
 
         Stored over the grid dims followed by ``dims``.
         """
