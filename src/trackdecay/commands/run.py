@@ -10,11 +10,14 @@ any track parameter given as a list is an axis of the scenario grid. Writes into
     study.toml           the study as resolved (SI units, presets spelt out)
     cache/               one file per finished scenario
     samples.zarr/        a Monte Carlo study's realisations, written as they finish
+    trackdecay-run.json  the study file that made the folder, checksums of every file
 
 Re-running an unchanged study reuses every finished scenario (and group of realisations);
-an interrupted run keeps what it had finished. The tasks run on a local Dask cluster on
-every core when the study is large (--workers auto), on N local workers (--workers N), in
-this process (--workers 1), or on an existing Dask cluster (--scheduler ADDRESS). Example:
+an interrupted run keeps what it had finished; a damaged or missing file is rebuilt from
+the cache. A folder made from another study file is refused without --force, and one
+folder is written by one run at a time. The tasks run on a local Dask cluster on every
+core when the study is large (--workers auto), on N local workers (--workers N), in this
+process (--workers 1), or on an existing Dask cluster (--scheduler ADDRESS). Example:
 
     trackdecay init mytrack.toml
     trackdecay run mytrack.toml -o mytrack-results
@@ -24,11 +27,11 @@ this process (--workers 1), or on an existing Dask cluster (--scheduler ADDRESS)
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import sys
 import time
 from pathlib import Path
 
-from trackdecay import config
 from trackdecay.errors import UserError
 from trackdecay.scaleout import AUTO_MIN_TASKS, Workers
 
@@ -49,8 +52,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--force",
         action="store_true",
-        help="write into a non-empty folder not made by 'trackdecay run'; rewrite an "
-        "up-to-date run",
+        help="write into a non-empty folder not made by 'trackdecay run', or over the results "
+        "of another study file; rewrite an up-to-date run",
     )
     parser.add_argument("--no-report", action="store_true", help="skip the HTML report")
     parser.add_argument(
@@ -88,12 +91,21 @@ def _workers(text: str) -> Workers:
     return number
 
 
+def _notice(text: str) -> None:
+    print(f"trackdecay run: {text}", file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
-    from trackdecay import runner
+    from trackdecay import config, runner
 
     study = config.load(args.study)
     out = args.output or f"{Path(args.study).stem}-results"
-    runner.check_output_dir(out, args.force)
+    runner.check_output_dir(out, args.force, args.study)
+    if not args.no_report and importlib.util.find_spec("matplotlib") is None:
+        raise UserError(
+            "the report draws figures and needs matplotlib: pip install 'trackdecay[plot]' "
+            "(or --no-report)"
+        )
     title = study.name or f"Track decay study: {Path(args.study).name}"
     start = time.perf_counter()
     try:
@@ -106,9 +118,11 @@ def run(args: argparse.Namespace) -> int:
             title=title,
             workers=args.workers,
             scheduler=args.scheduler,
+            source=args.study,
+            notice=_notice,
         )
     except OSError as exc:
-        raise UserError(f"cannot write {out!r}: {exc.strerror or exc}") from exc
+        raise UserError(f"cannot write into {out!r}: {exc.strerror or exc}") from exc
     elapsed = time.perf_counter() - start
     n = len(study.scenarios)
     if result.up_to_date:
