@@ -303,7 +303,7 @@ def test_tdr_direct_partition_sum_equals_the_closed_form(monkeypatch: pytest.Mon
     bands = td.bands.third_octave_bands(200, 1600)
     background = ir.prepare(TRACK, ir.decay_frequencies(bands))
     closed = ir.decay_rate_values(zone, background, [-2.1, 3.0], bands)
-    original = td.decay.floquet_partition_power
+    original = td.decay.partition_power_from_periods
     refused = []
 
     def refuse_some(periods, multipliers, n_periods, tolerance=1e-6):  # type: ignore[no-untyped-def]
@@ -312,7 +312,7 @@ def test_tdr_direct_partition_sum_equals_the_closed_form(monkeypatch: pytest.Mon
         ok = ok & (np.arange(ok.size) % 2 == 0)
         return np.where(ok[:, None], power, np.nan), ok
 
-    monkeypatch.setattr(td.decay, "floquet_partition_power", refuse_some)
+    monkeypatch.setattr(td.decay, "partition_power_from_periods", refuse_some)
     direct = ir.decay_rate_values(zone, background, [-2.1, 3.0], bands)
     assert len(refused) == 2
     np.testing.assert_allclose(direct, closed, rtol=1e-9)

@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 from scipy.linalg import expm
 
 import trackdecay as td
+from tests.mp_transfer import cell_transfer_eigenvalues
 from tests.strategies import tracks
 from trackdecay import periodic, truncated
 from trackdecay.model import Track
@@ -264,15 +265,20 @@ def test_one_bay_periodicity(track: Track, fraction: float, frequency: float) ->
     np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9 * np.abs(a[0, 0]))
 
 
-@settings(max_examples=20, deadline=None)
+#: Frequencies of the property tests: the static range (issue 11) and the audio range [Hz].
+FREQUENCIES = st.one_of(st.floats(0.01, 3.0), st.floats(10.0, 8000.0))
+
+
+@settings(max_examples=30, deadline=None)
 @given(
     track=tracks(),
     x1=st.floats(-1.5, 1.5),
     x2=st.floats(-1.5, 1.5),
-    frequency=st.floats(10.0, 8000.0),
+    frequency=FREQUENCIES,
 )
 def test_reciprocity(track: Track, x1: float, x2: float, frequency: float) -> None:
-    """alpha(x2; x1) = alpha(x1; x2) (Maxwell-Betti), rel. 1e-8 of the larger point value."""
+    """alpha(x2; x1) = alpha(x1; x2) (Maxwell-Betti), rel. 1e-8 of the larger point value,
+    0.01-3 Hz (issue 11: broken there before) and 10 Hz - 8 kHz."""
     f = np.array([frequency])
     a12 = _periodic(track, f, x1, np.array([x2, x1]))[0]
     a21 = _periodic(track, f, x2, np.array([x1, x2]))[0]
@@ -280,15 +286,16 @@ def test_reciprocity(track: Track, x1: float, x2: float, frequency: float) -> No
     assert abs(a12[0] - a21[0]) < 1e-8 * scale
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(
     track=tracks(),
     fraction=st.floats(0.0, 0.999),
-    frequency=st.lists(st.floats(10.0, 8000.0), min_size=1, max_size=8),
+    frequency=st.lists(FREQUENCIES, min_size=1, max_size=8),
 )
 def test_passivity(track: Track, fraction: float, frequency: list[float]) -> None:
     """Point receptance is finite with Im(alpha) <= 0 (model.md §1), to 1e-9 of |alpha|
-    (round-off allowance: in a stop band of an undamped track alpha is real)."""
+    (round-off allowance: in a stop band of an undamped track alpha is real), 0.01-3 Hz
+    (issue 11: Im alpha > 0 on random tracks at 0.1 Hz before) and 10 Hz - 8 kHz."""
     x_force = fraction * track.period
     alpha = _periodic(track, np.asarray(frequency), x_force, np.array([x_force]))[:, 0]
     assert np.all(np.isfinite(alpha))
@@ -355,27 +362,7 @@ def test_multipliers_against_high_precision_transfer_matrix() -> None:
         pos, k = track.cell_attachments(omega)
         cell = periodic.build_cell(RAIL, omega, pos, k, track.period)
         lam = periodic.floquet_waves(RAIL, cell).multipliers[0]
-        om = 2 * mp.pi * f
-        loss = 1 + 1j * mp.mpf(RAIL.loss_factor)
-        ei = mp.mpf(RAIL.youngs_modulus) * mp.mpf(RAIL.second_moment) * loss
-        kgs = mp.mpf(RAIL.shear_coefficient) * mp.mpf(RAIL.shear_modulus) * mp.mpf(RAIL.area) * loss
-        rho_s = mp.mpf(RAIL.density) * mp.mpf(RAIL.area)
-        rho_i = mp.mpf(RAIL.density) * mp.mpf(RAIL.second_moment)
-        a = mp.matrix(
-            [
-                [0, 1, 0, 1 / kgs],
-                [0, 0, 1 / ei, 0],
-                [0, -rho_i * om**2, 0, -1],
-                [-rho_s * om**2, 0, 0, 0],
-            ]
-        )
-        edges = [0.0, *pos, track.period]
-        t = mp.expm(a * mp.mpf(edges[1] - edges[0]))
-        for j in range(pos.size):
-            jump = mp.eye(4)
-            jump[3, 0] = mp.mpc(k[0, j].real, k[0, j].imag)
-            t = mp.expm(a * mp.mpf(edges[j + 2] - edges[j + 1])) * jump * t
-        ev = sorted(mp.eig(t, left=False, right=False), key=abs)
+        ev = cell_transfer_eigenvalues(RAIL, f, pos, k[0], track.period)
         assert abs(lam[0] - complex(ev[1])) < 1e-12 * abs(complex(ev[1]))
         assert abs(lam[1] - complex(ev[0])) < 1e-15
         # the raw double-precision transfer matrix gets the small multiplier wrong
@@ -396,3 +383,150 @@ def test_field_hundreds_of_metres_away_without_overflow() -> None:
     slope = 20 * np.log10(np.abs(field.values[:, 1] / field.values[:, 2])) / (x[2] - x[1])
     big = np.abs(field.values[:, 2]) > 1e-250
     np.testing.assert_allclose(slope[big], rate[big], rtol=0.01)
+
+
+# ---------------------------------------------------------------------------- fast paths
+
+
+REFERENCE_TRACKS = [
+    reference_track(),
+    reference_track("stiff", "settled", "long", True),
+    reference_track(dampers=True).light_damping(0.0),
+    Track(RAIL_49, reference_track().support, 0.6, RAIL_DAMPER, (0.2, 0.5, 0.9), 2),
+]
+
+
+@pytest.mark.parametrize(
+    "track", REFERENCE_TRACKS, ids=["soft", "stiff-dampers", "lossless", "2bay"]
+)
+def test_fast_paths_equal_the_reference_path(track: Track) -> None:
+    """Closed-form Floquet waves, bi-orthogonal coefficients, one solution for every force
+    position and the unit-wave field equal the simple path (tests/periodic_reference.py: QZ
+    per frequency, 4x4 jump system, field summed per point) to 1e-10 of the receptance,
+    10-2500 Hz (every 7 Hz), at three force positions and five points each."""
+    from tests import periodic_reference
+
+    f = np.arange(10.0, 2501.0, 7.0)
+    omega = 2 * np.pi * f
+    pos, k = track.cell_attachments(omega)
+    solution = periodic.solve_floquet(
+        RAIL if track.rail == RAIL_49 else track.rail.properties, omega, pos, k, track.period
+    )
+    for x_force in (0.0, 0.5 * track.sleeper_bay, 0.37 * track.period):
+        x = x_force + np.array([0.0, 0.13, -0.41, 2.7, -5.3])
+        response = periodic.point_response(solution, x_force)
+        fast = periodic.field(response, x - x_force)
+        ref = periodic_reference.solve(
+            track.rail.properties, omega, pos, k, track.period, x_force, x
+        )
+        scale = np.abs(ref[:, :1])
+        assert np.all(np.abs(fast - ref) <= 1e-10 * scale), np.max(np.abs(fast - ref) / scale)
+        np.testing.assert_allclose(response.receptance, ref[:, 0], rtol=1e-10)
+
+
+@settings(max_examples=15, deadline=None)
+@given(track=tracks(), fraction=st.floats(0.0, 0.999), frequency=st.floats(10.0, 8000.0))
+def test_fast_paths_equal_the_reference_on_random_tracks(
+    track: Track, fraction: float, frequency: float
+) -> None:
+    """Random tracks, 10 Hz - 8 kHz: the same agreement, 1e-9 of the receptance."""
+    from tests import periodic_reference
+
+    omega = 2 * np.pi * np.array([frequency])
+    pos, k = track.cell_attachments(omega)
+    x_force = fraction * track.period
+    x = x_force + np.array([0.0, 0.3, -1.1])
+    fast = periodic.solve(track.rail.properties, omega, pos, k, track.period, x_force, x)
+    ref = periodic_reference.solve(track.rail.properties, omega, pos, k, track.period, x_force, x)
+    assert np.all(np.abs(fast - ref) <= 1e-9 * np.abs(ref[:, :1]))
+
+
+def test_partition_amplitudes_reproduce_the_field() -> None:
+    """One period of Floquet amplitudes gives the field at every partition point of three
+    periods (w(x_F + i dx + m P) = sum_j A_ij lambda_j^m), force mid-span and at 0.13 m, to
+    1e-12 of the receptance; the closed-form partition sum equals the direct sum."""
+    from trackdecay import decay
+
+    track = reference_track(dampers=True)
+    f = np.array([100.0, 630.0, 1130.0, 2000.0])
+    omega = 2 * np.pi * f
+    pos, k = track.cell_attachments(omega)
+    solution = periodic.solve_floquet(RAIL, omega, pos, k, track.period)
+    step = track.sleeper_bay / 32
+    for x_force in (0.5 * track.sleeper_bay, 0.13):
+        response = periodic.point_response(solution, x_force)
+        amps = periodic.partition_amplitudes(response, step, 32)
+        lam = solution.multipliers[:, :2]
+        predicted = np.concatenate(
+            [np.sum(amps * lam[:, None, :] ** m, axis=-1) for m in range(3)], axis=1
+        )
+        direct = periodic.field(response, step * np.arange(96))
+        scale = np.abs(response.receptance)[:, None]
+        assert np.all(np.abs(predicted - direct) <= 1e-12 * scale)
+        total = decay.floquet_partition_power(amps, lam, 3)
+        np.testing.assert_allclose(total, np.sum(np.abs(direct) ** 2, axis=1), rtol=1e-12)
+
+
+def test_transfer_receptance_is_symmetric() -> None:
+    """G(x_i, xi_j) = G(xi_j, x_i) from one solution (reciprocity by construction, 1e-12) and
+    equals the field of a force at xi_j; with dampers, 5 points over 3 periods."""
+    track = reference_track(dampers=True)
+    omega = 2 * np.pi * np.array([80.0, 700.0, 2400.0])
+    pos, k = track.cell_attachments(omega)
+    solution = periodic.solve_floquet(RAIL, omega, pos, k, track.period)
+    points = np.array([0.0, 0.1, 0.272, 0.9, 1.55])
+    g = periodic.transfer_receptance(solution, points, points)
+    np.testing.assert_allclose(g, np.swapaxes(g, 1, 2), rtol=1e-12, atol=0)
+    alone = periodic.solve(RAIL, omega, pos, k, track.period, 0.9, points)
+    np.testing.assert_allclose(g[:, :, 3], alone, rtol=1e-12)
+
+
+def test_long_cells_keep_accuracy_at_high_frequency() -> None:
+    """A cell of 10 bays with dampers (20 attachments): its secondary wave decays by 1e-13
+    over a period at 1.5 kHz, where answering a force inside the cell from waves normalised
+    at the cell's ends would lose 6 digits; the field equals that of the one-bay description
+    of the same track to 1e-12 from 300 Hz to 2.5 kHz (the cell is solved again at the force
+    where the growth exceeds periodic.TRANSPORT_LIMIT)."""
+    support = reference_track().support
+    long_cell = Track(RAIL_49, support, 0.6, RAIL_DAMPER, None, 10)
+    one_bay = Track(RAIL_49, support, 0.6, RAIL_DAMPER, None, 1)
+    f = np.array([300.0, 1500.0, 2500.0])
+    x_force = 0.222
+    x = x_force + np.array([0.0, 0.3, -0.7, 3.0, -3.0])
+    a = _periodic(long_cell, f, x_force, x)
+    b = _periodic(one_bay, f, x_force, x)
+    assert np.all(np.abs(a - b) <= 1e-12 * np.abs(b[:, :1]))
+
+
+@pytest.mark.parametrize("dampers", [False, True])
+def test_continuous_across_the_timoshenko_cut_off(dampers: bool) -> None:
+    """Lossless rail exactly at f_c (beta1 = 0, C1 = 0: issue 11, LinAlgError before): both
+    solvers give a finite receptance, passive, within 1e-5 of the values at f_c (1 +- 1e-9)
+    and within 1e-7 at f_c (1 +- 1e-12) (the beta1 amplitude grows as sqrt|f - f_c|)."""
+    track = reference_track(dampers=dampers).light_damping(0.0)
+    fc = track.rail.properties.cutoff_frequency
+    offsets = np.array([-1e-9, -1e-12, 0.0, 1e-12, 1e-9])
+    f = fc * (1 + offsets)
+    for values in (
+        td.receptance(track, f, "midspan").values,
+        td.receptance(track, f, "midspan", "truncated", n_supports=81, tolerance=0.5).values,
+    ):
+        assert np.all(np.isfinite(values))
+        assert np.all(values.imag <= 1e-12 * np.abs(values))
+        jump = np.abs(values / values[2] - 1)
+        assert np.all(jump[[0, 4]] < 1e-5), jump
+        assert np.all(jump[[1, 3]] < 1e-7), jump
+
+
+def test_point_response_exposes_its_waves_and_cell() -> None:
+    """PointResponse.waves / .cell (for callers of solve_point_force): the multipliers of
+    floquet_waves on the same cell, the port vectors where the wave basis is used (nan in
+    the state basis, 5 Hz here)."""
+    track = reference_track(dampers=True)
+    omega = 2 * np.pi * np.array([5.0, 100.0, 1000.0])
+    pos, k = track.cell_attachments(omega)
+    response = periodic.solve_point_force(RAIL, omega, pos, k, track.period, 0.272)
+    waves = periodic.floquet_waves(RAIL, response.cell)
+    np.testing.assert_allclose(response.waves.multipliers[1:], waves.multipliers[1:], rtol=1e-12)
+    np.testing.assert_allclose(response.waves.amplitudes[1:], waves.amplitudes[1:], rtol=1e-12)
+    assert np.all(np.isnan(response.waves.amplitudes[0]))

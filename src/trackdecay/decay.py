@@ -135,19 +135,26 @@ def band_mean_square(
         raise ValueError("frequency must be strictly ascending")
     lo = np.atleast_1d(np.asarray(lower, dtype=np.float64))
     hi = np.atleast_1d(np.asarray(upper, dtype=np.float64))
-    power = np.abs(w) ** 2
-    out = np.empty((lo.size, w.shape[1]), dtype=np.float64)
-    for b, (fl, fu) in enumerate(zip(lo, hi, strict=True)):
-        inside = (f >= fl * (1 - 1e-9)) & (f <= fu * (1 + 1e-9))
-        if np.count_nonzero(inside) < 2:
-            raise ValueError(
-                f"band {fl:g}-{fu:g} Hz holds fewer than 2 frequencies of the field; "
-                "refine the frequency grid"
-            )
-        omega = 2 * np.pi * f[inside]
-        integral = np.trapezoid(power[inside], omega, axis=0)
-        out[b] = integral / (2 * (omega[-1] - omega[0]))
-    return out
+    power = w.real**2 + w.imag**2 if np.iscomplexobj(w) else np.asarray(w, np.float64) ** 2
+    # nodes in [lower, upper] (1e-9 relative slack): indices first .. last
+    first = np.searchsorted(f, lo * (1 - 1e-9), side="left")
+    last = np.searchsorted(f, hi * (1 + 1e-9), side="right") - 1
+    few = last - first < 1
+    if few.any():
+        b = int(np.argmax(few))
+        raise ValueError(
+            f"band {lo[b]:g}-{hi[b]:g} Hz holds fewer than 2 frequencies of the field; "
+            "refine the frequency grid"
+        )
+    omega = 2 * np.pi * f
+    # trapezoid rule: the pieces between neighbouring nodes, summed band by band (pieces
+    # first .. last - 1; the odd sums of reduceat, between bands, are not used)
+    pieces = np.zeros_like(power)
+    pieces[:-1] = 0.5 * np.diff(omega)[:, None] * (power[1:] + power[:-1])
+    bounds = np.stack([first, last], axis=1).ravel()
+    integral = np.add.reduceat(pieces, bounds, axis=0)[::2]
+    width = omega[last] - omega[first]
+    return np.asarray(integral / (2 * width[:, None]), dtype=np.float64)
 
 
 def decay_rate_from_levels(
@@ -229,7 +236,74 @@ def wave_decay_rate(attenuation: ArrayLike) -> FloatArray:
     return np.asarray(DB_PER_NEPER * np.abs(np.asarray(attenuation, dtype=np.float64)))
 
 
+def geometric_sum(log_ratio: ArrayLike, n_terms: int) -> NDArray[np.complex128]:
+    """``sum_{m=0}^{N-1} q^m = (q^N - 1) / (q - 1)`` from ``log q``, without cancellation as
+    ``q -> 1`` (``expm1``); ``N`` where ``q = 1``.
+
+    Parameters
+    ----------
+    log_ratio : array_like of float or complex
+        ``ln q`` with ``Re ln q <= 0`` (a decaying or undamped ratio); real is cheaper.
+    n_terms : int
+        ``N >= 1``.
+
+    Returns
+    -------
+    ndarray of complex, shape of ``log_ratio``
+    """
+    z = np.asarray(log_ratio)
+    z = z.astype(np.float64) if np.isrealobj(z) else z.astype(np.complex128)
+    n = int(n_terms)
+    one = z == 0
+    safe = np.where(one, 1.0, z)
+    return np.asarray(np.where(one, n, np.expm1(n * safe) / np.expm1(safe)), np.complex128)
+
+
 def floquet_partition_power(
+    amplitudes: ArrayLike, multipliers: ArrayLike, n_periods: int
+) -> FloatArray:
+    """``sum_i |w(x_i)|^2`` over a partition of ``n_periods`` whole periods of Floquet waves.
+
+    On the infinite periodic track the field ahead of the force is a sum of the two Floquet
+    waves that decay away from it (periodic.md): ``w(x_j + n P) = sum_k A_jk lambda_k^n``
+    (:func:`trackdecay.periodic.partition_amplitudes`). The sum over ``n < N`` and the
+    points ``j`` of one period is, with ``H_kl = sum_j A_jk conj(A_jl)``::
+
+        sum |w|^2 = sum_kl H_kl G(lambda_k conj(lambda_l)),  G(q) = (1 - q^N) / (1 - q)
+
+    Parameters
+    ----------
+    amplitudes : array_like, shape (n_freq, n_per, 2)
+        ``A_jk`` of the points of one period.
+    multipliers : array_like, shape (n_freq, 2)
+        Floquet multipliers ``lambda = exp(-mu)`` of the two waves, ``|lambda| <= 1``.
+    n_periods : int
+        Number of periods ``N`` the partition spans.
+
+    Returns
+    -------
+    ndarray of float, shape (n_freq,)
+    """
+    a = np.asarray(amplitudes, dtype=np.complex128)
+    lam = np.asarray(multipliers, dtype=np.complex128)
+    if a.ndim != 3 or a.shape[2] != 2 or lam.shape != (a.shape[0], 2):
+        raise ValueError("amplitudes must be (n_freq, n_per, 2) and multipliers (n_freq, 2)")
+    log_lam = np.log(lam)
+    # H_kl = sum_j a_jk conj(a_jl), on views with the frequency last (no copy of a)
+    x, y = np.moveaxis(a[:, :, 0], 0, -1), np.moveaxis(a[:, :, 1], 0, -1)  # (n_per, n_freq)
+    h00 = np.einsum("jf,jf->f", x.real, x.real) + np.einsum("jf,jf->f", x.imag, x.imag)
+    h11 = np.einsum("jf,jf->f", y.real, y.real) + np.einsum("jf,jf->f", y.imag, y.imag)
+    h01 = np.einsum("jf,jf->f", x, np.conj(y))
+    g = [
+        geometric_sum(2 * log_lam[:, 0].real, n_periods).real,
+        geometric_sum(2 * log_lam[:, 1].real, n_periods).real,
+        geometric_sum(log_lam[:, 0] + np.conj(log_lam[:, 1]), n_periods),
+    ]
+    total = h00 * g[0].real + h11 * g[1].real + 2 * np.real(h01 * g[2])
+    return np.asarray(total, dtype=np.float64)
+
+
+def partition_power_from_periods(
     periods: ArrayLike, multipliers: ArrayLike, n_periods: int, tolerance: float = 1e-6
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
     """``sum_n |w(x_j + n P)|^2`` over ``n = 0 … n_periods - 1`` from three periods of field.

@@ -191,7 +191,9 @@ def periodic_green(
     PeriodicGreen
     """
     w = np.atleast_1d(np.asarray(omega, dtype=np.float64))
-    response = periodic.solve_point_force(rail, w, positions, stiffness, period, 0.0)
+    # the embedding works on the waves' port vectors: the wave basis at every frequency
+    solution = periodic.solve_floquet(rail, w, positions, stiffness, period, state_basis_limit=0)
+    response = periodic.point_response(solution, 0.0)
     waves = response.waves
     states = periodic.floquet_states(rail, w, waves)  # (n_freq, 4 state, 4 wave)
     lam = np.asarray(waves.multipliers[:, :2], dtype=np.complex128)

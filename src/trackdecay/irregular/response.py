@@ -41,7 +41,7 @@ partition starts at the force and runs ``partition_extent_bays`` to ``+x``, step
 ``partition_step_bays``, ``points_per_band`` trapezoid sub-intervals per band, the same
 defaults. The partition runs through the zone into the regular track; past the last change
 the field is the sum of the two ``+x``-decaying Floquet waves, so that part of the partition
-is summed in closed form (:func:`trackdecay.decay.floquet_partition_power`) from three
+is summed in closed form (:func:`trackdecay.decay.partition_power_from_periods`) from three
 periods of field, and the rest point by point.
 """
 
@@ -397,7 +397,7 @@ def decay_rate_values(
         total = np.sum(np.abs(w[:, :direct]) ** 2, axis=1)
         if closed:
             periods = w[:, direct:].reshape(w.shape[0], 3, per_period)
-            power, ok = decay.floquet_partition_power(periods, bg.green.multipliers, closed)
+            power, ok = decay.partition_power_from_periods(periods, bg.green.multipliers, closed)
             total += np.sum(np.where(ok[:, None], power, 0.0), axis=1)
             if not ok.all():  # sum the field directly where the decomposition is doubtful
                 bad = np.flatnonzero(~ok)
