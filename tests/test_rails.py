@@ -143,12 +143,12 @@ def test_pad_classes_match_cnossos() -> None:
 
 
 def test_sleeper_presets_match_their_sources() -> None:
-    """Masses from the cited figures: reference 131 kg, B70 300 kg / 2, timber
+    """Masses from the cited figures: reference 131 kg, B70 280 kg / 2, timber
     2.6 x 0.26 x 0.15 m at 750 kg/m^3 / 2; each beam model has its rigid twin's mass."""
     assert td.sleeper("reference").mass == 131.0
-    assert td.sleeper("B70").mass == 150.0
+    assert td.sleeper("B70").mass == 140.0
     assert td.sleeper("timber").mass == pytest.approx(2.6 * 0.26 * 0.15 * 750 / 2, rel=1e-14)
-    assert td.sleeper("B70-beam").mass == pytest.approx(150.0, rel=1e-14)
+    assert td.sleeper("B70-beam").mass == pytest.approx(140.0, rel=1e-14)
     assert td.sleeper("timber-beam").mass == pytest.approx(td.sleeper("timber").mass, rel=1e-14)
     assert set(library.SLEEPER_SOURCES) == set(td.SLEEPERS)
     with pytest.raises(ValueError, match="sleeper must be one of"):

@@ -41,6 +41,7 @@ def _dataset(
         "wave_frequency": WAVE_FREQUENCIES,
         "stage": [1, 2],
         "damping": ["damped", "undamped"],
+        "support_part": ["pad", "sleeper_on_ballast", "support"],
     }
     regime = np.zeros((*shape, FREQUENCY.size), dtype=np.int8)
     regime[..., FREQUENCY > 300] = 1
@@ -53,6 +54,10 @@ def _dataset(
         "wave_regime": ((*dims, "frequency"), regime),
         "supported_wave": (("wave_frequency", "time", "x"), np.zeros((10, 7, 5))),
         "damper_transfer": (("damping", "stage", "frequency"), np.ones((2, 2, FREQUENCY.size))),
+        "support_stiffness": (
+            (*dims, "support_part", "frequency"),
+            np.ones((*shape, 3, FREQUENCY.size), complex),
+        ),
     }
     first = {"pad": next(iter(pads)), "ballast": next(iter(ballasts)), "bay": bays[0]}
     attrs = {

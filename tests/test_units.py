@@ -38,7 +38,7 @@ def test_strings_and_quantities_convert_to_si() -> None:
         (lambda: td.RailPad("150 kg", 0.25), r"RailPad.stiffness = '150 kg' has dimension"),
         (lambda: td.RailPad("150 MN", 0.25), r"but a stiffness in N/m is needed"),
         (lambda: td.RailPad("1,5 MN/m", 0.25), r"use a decimal point, not a comma"),
-        (lambda: td.RailPad("150 blorps/m", 0.25), r"must be a number or a quantity with"),
+        (lambda: td.RailPad("150 blorps/m", 0.25), r"is not a quantity with known units"),
         (lambda: td.Track(RAIL_49, SUPPORT, "0.6 rad"), r"has an angle unit"),
         (lambda: td.Sleeper(True), r"Sleeper.mass must be a number, got True"),
     ],

@@ -30,6 +30,10 @@ from typing import Any
 MAX_QUANTITY_TEXT = 80
 
 _EXPONENT = re.compile(r"(\*\*|\^)\s*\(?\s*([-+]?[0-9.]*)")
+#: A number followed by a unit, ``"20 degC"``.
+_NUMBER_UNIT = re.compile(
+    r"\s*([-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)\s*([^\s0-9].*)"
+)
 
 
 class PlausibilityWarning(UserWarning):
@@ -122,11 +126,16 @@ def to_si(value: object, unit: str, where: str, what: str = "", example: str = "
     """``value`` in the SI ``unit``: a number (taken as SI), a string with units or a pint
     quantity.
 
+    The one parser of quantities: the Python API calls it, and the study files
+    (:func:`trackdecay.config.parse_quantity`) call it and re-raise its ``ValueError`` as
+    a :class:`~trackdecay.errors.UserError` with the same one-line message.
+
     Parameters
     ----------
     value : float, int, str or pint.Quantity
     unit : str
-        Target SI unit in pint spelling (``"N/m"``, ``"m^4"``); ``""`` for dimensionless.
+        Target unit in pint spelling (``"N/m"``, ``"m^4"``, ``"degC"``); ``""`` for
+        dimensionless (a number, or a percentage ``"25 %"``).
     where : str
         Name of the parameter for messages, e.g. ``"RailPad.stiffness"``.
     what, example : str
@@ -135,12 +144,12 @@ def to_si(value: object, unit: str, where: str, what: str = "", example: str = "
     Returns
     -------
     float
-        Not range-checked: the caller checks the range.
+        Not range-checked (a plain number may even be ``nan``): the caller checks the range.
 
     Raises
     ------
     ValueError
-        Naming ``where``, the value and what is accepted.
+        One line naming ``where``, the value and what is accepted.
     """
     what = what or "quantity"
     accepted = f"a {what}" + (f" in {unit}" if unit else "")
@@ -148,16 +157,23 @@ def to_si(value: object, unit: str, where: str, what: str = "", example: str = "
     if isinstance(value, bool):
         raise ValueError(f"{where} must be a number, got {value!r}; {hint}")
     if isinstance(value, str):
-        return _parse_text(value, unit, where, accepted, hint)
+        return parse_text(value, unit, where, what, example)
     if _is_quantity(value):
-        return _convert(value, unit, where, repr(value), accepted, hint)
+        return _convert(value, unit, where, repr(value), what, hint)
     try:
         return float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError, OverflowError):
+    except OverflowError:
+        raise ValueError(f"{where} = {value!r} is too large; {hint}") from None
+    except (TypeError, ValueError):
         raise ValueError(f"{where} must be a number, got {value!r}; {hint}") from None
 
 
-def _parse_text(text: str, unit: str, where: str, accepted: str, hint: str) -> float:
+def parse_text(text: str, unit: str, where: str, what: str = "", example: str = "") -> float:
+    """A string with units (``"150 MN/m"``) in ``unit``; a dimensionless one may be a plain
+    number or a percentage. See :func:`to_si` for the arguments; raises ``ValueError``."""
+    what = what or "quantity"
+    accepted = f"a {what}" + (f" in {unit}" if unit else "")
+    hint = f"give {accepted}" + (f", e.g. {example}" if example else "")
     stripped = text.strip()
     if not stripped or len(stripped) > MAX_QUANTITY_TEXT:
         raise ValueError(f"{where} = {text!r} is not a quantity; {hint}")
@@ -189,19 +205,31 @@ def _parse_text(text: str, unit: str, where: str, accepted: str, hint: str) -> f
         pass
     else:  # a number in quotes: which unit was meant is unknown (mm? MN/m?)
         raise ValueError(
-            f"{where} = {text!r} has no unit; a string needs a unit (a plain number without "
-            f"quotes is taken in {unit}); {hint}"
+            f"{where} = {text!r} has no unit; a {what} given as a string needs a unit (a "
+            f"plain number without quotes is taken in {unit}); {hint}"
         )
     try:
-        quantity = registry().Quantity(stripped)
+        quantity = _quantity(stripped)
     except Exception:  # pint raises many kinds of errors on bad text
-        raise ValueError(
-            f"{where} must be a number or a quantity with known units, got {text!r}; {hint}"
-        ) from None
-    return _convert(quantity, unit, where, repr(text), accepted, hint)
+        raise ValueError(f"{where} = {text!r} is not a quantity with known units; {hint}") from None
+    return _convert(quantity, unit, where, repr(text), what, hint)
 
 
-def _convert(quantity: Any, unit: str, where: str, shown: str, accepted: str, hint: str) -> float:
+def _quantity(text: str) -> Any:
+    """pint's quantity of ``text``; "number unit" is parsed as such first, so that offset
+    units (``"20 degC"``, which pint's expression parser refuses) work too."""
+    ureg = registry()
+    match = _NUMBER_UNIT.fullmatch(text)
+    if match:
+        try:
+            return ureg.Quantity(float(match.group(1)), match.group(2).strip())
+        except Exception:  # not a plain unit (e.g. "2 * 3 m"): the expression parser below
+            pass
+    return ureg.Quantity(text)
+
+
+def _convert(quantity: Any, unit: str, where: str, shown: str, what: str, hint: str) -> float:
+    accepted = f"a {what}" + (f" in {unit}" if unit else "")
     try:
         root = str(quantity._REGISTRY.get_root_units(quantity.units)[1])
     except Exception:
@@ -210,10 +238,13 @@ def _convert(quantity: Any, unit: str, where: str, shown: str, accepted: str, hi
         # pint takes the radian as dimensionless: "6283 rad/s" would become 6283 Hz
         if unit == "Hz":
             raise ValueError(
-                f"{where} = {shown} is an angular frequency; give a frequency in Hz "
-                f"(f = omega / 2 pi); {hint}"
+                f"{where} = {shown} is an angular frequency; give a frequency in Hz, not an "
+                f"angular frequency (rad/s, rpm, deg/s; f = omega / 2 pi); {hint}"
             )
-        raise ValueError(f"{where} = {shown} has an angle unit, which {accepted} does not take")
+        raise ValueError(
+            f"{where} = {shown} has an angle unit (rad, deg, rpm), which {accepted} does not "
+            f"take; {hint}"
+        )
     try:
         converted = quantity.to(unit) if unit else quantity.to("dimensionless")
         number = float(converted.magnitude)

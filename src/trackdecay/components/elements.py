@@ -69,7 +69,14 @@ class Viscous:
         return dataclasses.replace(self, damping=0.0)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"model": "viscous", "stiffness": self.stiffness, "damping": self.damping}
+        out: dict[str, Any] = {
+            "model": "viscous",
+            "stiffness": self.stiffness,
+            "damping": self.damping,
+        }
+        if self.name:
+            out["name"] = self.name
+        return out
 
 
 @dataclass(frozen=True)

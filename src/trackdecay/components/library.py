@@ -3,6 +3,25 @@
 * :data:`SLEEPERS` / :func:`sleeper`: half-sleeper presets, rigid and flexible, with sources;
 * :data:`PAD_CLASSES` / :func:`pad_class` / :func:`classify_pad`: the CNOSSOS-EU rail-pad
   stiffness classes;
+
+Sources, and how far each value could be checked (public pages, 2025):
+
+* B70 mass 280 kg: the plant maker's report on RAIL.ONE's B70 line (Weckenmann, "RAIL.ONE
+  increases its concrete sleeper production capacity", 2018: "it weighs just 280
+  kilograms"); a secondary source, the DB data sheet (DBS 918 143) could not be consulted.
+  Vendors' pages give 270-340 kg for standard-gauge monoblocks. Length 2.60 m.
+* The B70 beam's concrete: E of C50/60 (EN 1992-1-1 Table 3.1) and 2500 kg/m^3, and a
+  uniform equivalent rectangle of the same mass (the real B70 tapers towards its centre).
+* Timber sleeper: UIC 863 type I B dimensions; 750 kg/m^3, E = 12 GPa and G = E/16 along
+  the grain are assumptions (not confirmed from a source): the density of a timber sleeper
+  ranges over about 600-1000 kg/m^3 with species and impregnation.
+* CNOSSOS-EU pad classes: Commission Directive (EU) 2015/996, Annex II, Table [2.3.b],
+  as amended by Commission Delegated Directive (EU) 2021/1226 (which calls the quantity
+  *dynamic* stiffness and the stiffest class "Hard (800-1 000 MN/m)"); checked against an
+  independent transcription of the amended table (soft 150-250, medium 250 to 800, hard
+  800-1 000 MN/m). The Directive gives no loss factor: 0.25 for the classes' typical pads
+  is an assumption (a mid value of rubber-like pads).
+* B91 (a wider DB sleeper) is not included: no source with its mass and section was found.
 * :func:`element_from_dict`, :func:`sleeper_from_dict`, :func:`rail_from_dict`: rebuild a
   component from the plain SI dict its ``as_dict()`` gives (the form a study file will carry;
   a ``"csv"`` key reads a table file instead of inline numbers).
@@ -31,9 +50,9 @@ from trackdecay.presets import HALF_SLEEPER
 #: C55/67: 38 GPa) and the density of reinforced concrete [Pa], [kg/m^3].
 CONCRETE_YOUNGS_MODULUS = 38e9
 CONCRETE_DENSITY = 2500.0
-#: B70 monobloc (Deutsche Bahn): 2.60 m long, about 300 kg.
+#: B70 monobloc (Deutsche Bahn): 2.60 m long, 280 kg (see the module docstring).
 B70_LENGTH = 2.60
-B70_MASS = 300.0
+B70_MASS = 280.0
 #: Timber sleeper, UIC 863 type I B: 2.60 m x 0.26 m x 0.15 m; density of air-dry beech or
 #: oak (an assumption: the mass of a timber sleeper depends on species and impregnation).
 TIMBER_LENGTH, TIMBER_WIDTH, TIMBER_HEIGHT = 2.60, 0.26, 0.15
@@ -79,7 +98,7 @@ SLEEPERS: Mapping[str, SleeperModel] = MappingProxyType(
 SLEEPER_SOURCES: Mapping[str, str] = MappingProxyType(
     {
         "reference": "Fologea et al. 2024, Table 1: half sleeper 131 kg",
-        "B70": "DB monobloc B70: 2.60 m, about 300 kg (secondary sources); half of it",
+        "B70": "DB monobloc B70: 2.60 m, 280 kg (RAIL.ONE / Weckenmann 2018); half of it",
         "timber": "UIC 863 type I B 2600 x 260 x 150 mm, 750 kg/m^3 assumed; half of it",
         "B70-beam": (
             "B70 as a uniform beam of the same length and mass: rho = 2500 kg/m^3, "
@@ -101,22 +120,28 @@ def sleeper(name: str) -> SleeperModel:
 # Rail-pad classes
 
 
+#: Loss factor of a class's typical pad [-] (an assumption: the Directive gives none).
+PAD_CLASS_LOSS_FACTOR = 0.25
+
+
 @dataclass(frozen=True)
 class PadClass:
     """A rail-pad stiffness class: dynamic stiffness range [N/m]."""
 
     name: str
     low: float
-    """Lower bound [N/m] (inclusive)."""
+    """Lower bound [N/m] (inclusive) of :func:`classify_pad`."""
     high: float
-    """Upper bound [N/m] (exclusive, ``inf`` for the stiffest class)."""
+    """Upper bound [N/m] (exclusive, ``inf`` for the stiffest class) of :func:`classify_pad`."""
+    nominal: tuple[float, float]
+    """The range as the source states it [N/m]."""
 
     @property
     def typical_stiffness(self) -> float:
-        """Geometric middle of the range [N/m] (the lower bound times 1.25 when open-ended)."""
-        return math.sqrt(self.low * self.high) if math.isfinite(self.high) else 1.25 * self.low
+        """Geometric middle of the nominal range [N/m]."""
+        return math.sqrt(self.nominal[0] * self.nominal[1])
 
-    def typical(self, loss_factor: float = 0.25) -> RailPad:
+    def typical(self, loss_factor: float = PAD_CLASS_LOSS_FACTOR) -> RailPad:
         """A hysteretic pad of :attr:`typical_stiffness` and ``loss_factor``."""
         return RailPad(self.typical_stiffness, loss_factor)
 
@@ -125,16 +150,16 @@ class PadClass:
 #: Table [2.3.b], the pad codes S/M/H of the track transfer function): soft 150-250 MN/m,
 #: medium 250-800 MN/m, hard 800-1000 MN/m (dynamic stiffness). The classes here close the
 #: gaps: below 250 MN/m soft, from 800 MN/m hard.
-PAD_CLASSES: Mapping[str, PadClass] = MappingProxyType(
-    {
-        "soft": PadClass("soft", 0.0, 250e6),
-        "medium": PadClass("medium", 250e6, 800e6),
-        "hard": PadClass("hard", 800e6, math.inf),
-    }
-)
 #: Nominal ranges as the source states them [N/m].
 PAD_CLASS_RANGES: Mapping[str, tuple[float, float]] = MappingProxyType(
     {"soft": (150e6, 250e6), "medium": (250e6, 800e6), "hard": (800e6, 1000e6)}
+)
+PAD_CLASSES: Mapping[str, PadClass] = MappingProxyType(
+    {
+        "soft": PadClass("soft", 0.0, 250e6, PAD_CLASS_RANGES["soft"]),
+        "medium": PadClass("medium", 250e6, 800e6, PAD_CLASS_RANGES["medium"]),
+        "hard": PadClass("hard", 800e6, math.inf, PAD_CLASS_RANGES["hard"]),
+    }
 )
 
 

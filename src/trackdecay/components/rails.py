@@ -14,6 +14,14 @@ Annex A, for the profiles 49E1, 54E1, 60E1 and 60E2; EN 13674-1 computes the nom
 * 49E1: EN 13674-1 Annex A (S = 62.92 cm^2, I = 1816 cm^4, I_z = 319 cm^4, 49.39 kg/m); the
   area and I are those of the reference study's 49 kg/m rail.
 
+What could be checked against public text (2025): the 54E1, 60E1 and 60E2 rows equal the XC
+package's British Steel table (S, I, I_z and mass; 60E1 there with the three-digit
+I = 3038 cm^4); the 49E1 (S49) mass 49.39 kg/m equals a track builder's profile table. The
+49E1 lateral I_z = 319 cm^4 could NOT be confirmed from a public source (it is stored only,
+no computation uses it). The attribution of kappa = 0.4 and eta = 0.02 to Thompson (2009)
+could not be checked against the book itself; both are the values of the Rolland package and
+of the reference study (kappa).
+
 Material and beam constants, the same for every profile (EN 13674-1 gives none):
 
 * E = 210 GPa, G = 81 GPa, rho = 7850 kg/m^3: the reference study (Fologea et al. 2024,

@@ -41,7 +41,15 @@ One module per part of a file:
 
 from __future__ import annotations
 
-from trackdecay.config.example import EXAMPLE, example_config
+from trackdecay.config.components import (
+    BALLAST_PRESETS,
+    ELEMENT_MODELS,
+    PAD_PRESETS,
+    RAIL_PRESETS,
+    SLEEPER_MODELS,
+    SLEEPER_PRESETS,
+)
+from trackdecay.config.example import EXAMPLE, EXAMPLES, example_config
 from trackdecay.config.grid import MAX_SCENARIOS, Axis, Scenario, dataset_dims
 from trackdecay.config.quantities import (
     AREA,
@@ -75,16 +83,12 @@ from trackdecay.config.study_file import (
     study_to_config,
 )
 from trackdecay.config.tracks import (
-    BALLAST_PRESETS,
     BAY_PRESETS,
     DAMPER_PRESETS,
     MAX_BAY,
     MIN_BAY,
     MIN_DAMPER_CLEARANCE,
     NO_DAMPER,
-    PAD_PRESETS,
-    RAIL_PRESETS,
-    SLEEPER_PRESETS,
     TRACK_DEFAULTS,
     TRACK_KEYS,
     build_track,
@@ -98,7 +102,9 @@ __all__ = [
     "BAY_PRESETS",
     "DAMPER_PRESETS",
     "DENSITY",
+    "ELEMENT_MODELS",
     "EXAMPLE",
+    "EXAMPLES",
     "FILE_OUTPUTS",
     "FREQUENCY",
     "LENGTH",
@@ -115,6 +121,7 @@ __all__ = [
     "RAIL_PRESETS",
     "SECOND_MOMENT",
     "SHEAR_COEFFICIENT",
+    "SLEEPER_MODELS",
     "SLEEPER_PRESETS",
     "STIFFNESS",
     "STUDY_KEYS",

@@ -15,15 +15,11 @@ import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path, PurePath
 from typing import Any
 
-from trackdecay.config.tracks import (
-    BALLAST_PRESETS,
-    NO_DAMPER,
-    PAD_PRESETS,
-    build_track,
-    resolve_track,
-)
+from trackdecay.config.components import BALLAST_PRESETS, PAD_PRESETS, describe, value_lists
+from trackdecay.config.tracks import NO_DAMPER, build_track, resolve_track
 from trackdecay.errors import UserError
 from trackdecay.model import Track
 from trackdecay.study.grid import PAPER_DIMS
@@ -56,22 +52,33 @@ def _path_name(path: Sequence[str | int]) -> str:
     return ".".join(parts)
 
 
+#: Keys whose lists are values wherever they appear (damper stages and positions); the
+#: components add their own (:func:`trackdecay.config.components.value_lists`).
+VALUE_LISTS = ("stages", "positions")
+
+
+def _natural(table: Mapping[str, Any]) -> tuple[str, ...]:
+    """Keys of ``table`` whose lists are values by nature, not grid axes."""
+    return (*VALUE_LISTS, *value_lists(table))
+
+
 def _find_axes(table: Mapping[str, Any], path: tuple[str | int, ...] = ()) -> list[Axis]:
     axes: list[Axis] = []
+    natural = _natural(table)
     for key, value in table.items():
         here = (*path, key)
         where = "track." + ".".join(str(p) for p in here)
         if key == "stages" and isinstance(value, list):
             if value and all(isinstance(v, list) for v in value):
-                axes.append(_axis(here, value, where))
+                axes.append(_axis(here, value, where, natural=True))
                 continue
             for j, stage in enumerate(value):
                 if isinstance(stage, Mapping):
                     axes += _find_axes(stage, (*here, j))
             continue
-        if key == "positions":
+        if key in natural:  # a value; a list of such values is an axis
             if isinstance(value, list) and value and all(isinstance(v, list) for v in value):
-                axes.append(_axis(here, value, where))
+                axes.append(_axis(here, value, where, natural=True))
             continue
         if isinstance(value, list):
             axes.append(_axis(here, value, where))
@@ -84,16 +91,32 @@ def _contains_list(value: object, natural: bool = False) -> bool:
     if isinstance(value, list):
         return not natural or any(_contains_list(v) for v in value)
     if isinstance(value, Mapping):
-        return any(_contains_list(v, k in ("stages", "positions")) for k, v in value.items())
+        keys = _natural(value)
+        return any(_contains_list(v, k in keys) for k, v in value.items())
     return False
 
 
-def _axis(path: tuple[str | int, ...], values: list[Any], where: str) -> Axis:
+def _table_label(value: Mapping[str, Any]) -> object:
+    """The coordinate a table names itself by: its label, name or preset, the stem of its
+    file, or its law."""
+    for key in ("label", "name", "preset"):
+        if key in value:
+            return value[key]
+    for key in ("table", "receptance"):
+        if isinstance(value.get(key), str):
+            return PurePath(value[key]).stem
+    return value.get("model")
+
+
+def _axis(
+    path: tuple[str | int, ...], values: list[Any], where: str, natural: bool = False
+) -> Axis:
+    """The axis of the list ``values`` at ``path``; ``natural``: each value is itself a list
+    (damper positions, a table's column)."""
     if not values:
         raise UserError(f"{where} = [] is an empty grid axis; give at least one value")
     if len(values) > MAX_SCENARIOS:
         raise UserError(f"{where} has {len(values)} values; at most {MAX_SCENARIOS}")
-    natural = path[-1] in ("stages", "positions")
     for v in values:
         if _contains_list(v, natural) or (natural and not isinstance(v, list)):
             raise UserError(
@@ -106,7 +129,7 @@ def _axis(path: tuple[str | int, ...], values: list[Any], where: str) -> Axis:
         if v is False:
             labels.append(NO_DAMPER)
         elif isinstance(v, Mapping):
-            label = v.get("label", v.get("name", v.get("preset")))
+            label = _table_label(v)
             labels.append(str(label) if isinstance(label, str) else f"{name} {j + 1}")
         elif isinstance(v, (int, float, str)) and not isinstance(v, bool):
             labels.append(v)
@@ -241,8 +264,12 @@ class Scenario:
         return ", ".join(f"{k}={label_text(v)}" for k, v in self.coords) or self.track.name
 
 
-def build_grid(track_table: Mapping[str, Any]) -> tuple[tuple[Axis, ...], tuple[Scenario, ...]]:
+def build_grid(
+    track_table: Mapping[str, Any], base: Path | None = None
+) -> tuple[tuple[Axis, ...], tuple[Scenario, ...]]:
     """The axes of ``[track]`` and every scenario of their grid, in C order of the axes.
+
+    ``base``: the folder table files are relative to (the study file's).
 
     Repeats are found on what the values resolve to (the tracks they build), not on how they
     are written; labels derived from tables are made distinct; every track of a grid is named
@@ -266,7 +293,7 @@ def build_grid(track_table: Mapping[str, Any]) -> tuple[tuple[Axis, ...], tuple[
         table: Any = track_table
         for axis, j in zip(axes, combo, strict=True):
             table = substitute(table, axis.path, _without_label(axis.values[j]))
-        resolved = resolve_track(table)
+        resolved = resolve_track(table, base=base)
         track = build_track(resolved)
         scenarios.append((combo, track, resolved))
         by_combo[combo] = (track, resolved)
@@ -318,16 +345,21 @@ def _component(track: Track, dim: str) -> Any:
     return track.has_dampers
 
 
-def _single_label(track: Track, dim: str) -> Any:
-    """Coordinate of a parameter that does not vary over the grid."""
+def _single_label(scenario: Scenario, dim: str) -> Any:
+    """Coordinate of a parameter that does not vary over the grid: a preset's name, the
+    component's label, or its law and nominal stiffness."""
+    track = scenario.track
     if dim == "bay":
         return float(track.sleeper_bay)
     if dim == "dampers":
         return "with" if track.has_dampers else "without"
+    table = scenario.resolved[dim]
+    if "label" in table:
+        return table["label"]
     presets = PAD_PRESETS if dim == "pad" else BALLAST_PRESETS
     value = _component(track, dim)
     name = next((k for k, v in presets.items() if v == value), None)
-    return name or f"{value.stiffness / 1e6:g} MN/m"
+    return name or describe(table, value)
 
 
 def dataset_dims(
@@ -373,6 +405,6 @@ def dataset_dims(
         values = [_component(t, dim) for t in tracks]
         if all(v == values[0] for v in values):
             names.append(dim)
-            columns.append([_single_label(tracks[0], dim)] * len(tracks))
+            columns.append([_single_label(scenarios[0], dim)] * len(tracks))
     per_scenario = [tuple(c[j] for c in columns) for j in range(len(tracks))]
     return tuple(names), per_scenario

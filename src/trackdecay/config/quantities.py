@@ -1,9 +1,10 @@
 """Quantities with units and the small checks every table of a study file needs (layer 3).
 
 A numeric field is a plain SI number or a string with its unit (``"60 MN/m"``, ``"544 mm"``),
-parsed with pint and checked for its dimension and range (:class:`Kind`,
-:func:`parse_quantity`). Every problem raises :class:`~trackdecay.errors.UserError` naming the
-field, the value and what is accepted.
+parsed by :func:`trackdecay.units.parse_text` (the one parser of quantities, shared with the
+Python API) and checked for its range here (:class:`Kind`, :func:`parse_quantity`). Every
+problem raises :class:`~trackdecay.errors.UserError` naming the field, the value and what is
+accepted.
 """
 
 from __future__ import annotations
@@ -13,15 +14,15 @@ import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from functools import cache
 from typing import Any
 
+from trackdecay import units
 from trackdecay.errors import UserError
 from trackdecay.model import MAX_LOSS_FACTOR
 from trackdecay.study.settings import MAX_FREQUENCY
 
 #: Longest string accepted as a quantity.
-MAX_QUANTITY_TEXT = 80
+MAX_QUANTITY_TEXT = units.MAX_QUANTITY_TEXT
 
 
 @dataclass(frozen=True)
@@ -54,16 +55,6 @@ LOSS = Kind("", "loss factor", "0.35", 0.0, MAX_LOSS_FACTOR, False)
 SHEAR_COEFFICIENT = Kind("", "shear coefficient", "0.4", 0.0, 1.0)
 
 
-@cache
-def _registry() -> Any:
-    import pint
-
-    return pint.UnitRegistry()
-
-
-_EXPONENT = re.compile(r"(\*\*|\^)\s*\(?\s*([-+]?[0-9.]*)")
-
-
 def shown(value: object) -> str:
     """A value as the file wrote it, for messages (strings quoted)."""
     return repr(value) if isinstance(value, str) else f"{value!r}"
@@ -82,7 +73,10 @@ def parse_quantity(value: object, where: str, kind: Kind) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, str)):
         raise UserError(f"{where} = {shown(value)} is not a number; {hint}")
     if isinstance(value, str):
-        number = _parse_text(value, where, kind, hint)
+        try:  # the one parser of quantities (units.py); its messages are one line
+            number = units.parse_text(value, kind.unit, where, kind.what, kind.example)
+        except ValueError as exc:
+            raise UserError(str(exc)) from None
     else:
         try:
             number = float(value)
@@ -100,73 +94,6 @@ def parse_quantity(value: object, where: str, kind: Kind) -> float:
             f"{lo}{kind.low:g}, {high}{')' if math.isinf(kind.high) else ']'}{unit}"
         )
     return number
-
-
-def _parse_text(text: str, where: str, kind: Kind, hint: str) -> float:
-    accepted = f"a {kind.what} in {kind.unit}"
-    stripped = text.strip()
-    if not stripped or len(stripped) > MAX_QUANTITY_TEXT:
-        raise UserError(f"{where} = {text!r} is not a quantity; {hint}")
-    if not kind.unit:  # dimensionless: a plain number, or a percentage
-        try:
-            if stripped.endswith("%"):
-                return float(stripped[:-1]) / 100.0
-            return float(stripped)
-        except ValueError:
-            raise UserError(f"{where} = {text!r} is not a number; {hint}") from None
-    if "," in stripped:
-        raise UserError(f"{where} = {text!r}: use a decimal point, not a comma; {hint}")
-    for match in _EXPONENT.finditer(stripped):
-        before = stripped[: match.start()].rstrip()
-        after = stripped[match.end() :].lstrip()
-        try:
-            small = abs(float(match.group(2))) <= 12
-        except ValueError:
-            small = False
-        chained = after.startswith(("**", "^"))
-        if not small or chained or not before or not (before[-1].isalpha() or before[-1] == ")"):
-            raise UserError(
-                f"{where} = {text!r}: only units may carry a (small) exponent, as in 'kg/m^3'; "
-                f"{hint}"
-            )
-    try:
-        float(stripped)
-    except ValueError:
-        pass
-    else:  # a number in quotes: which unit was meant is unknown (mm? MN/m?)
-        raise UserError(
-            f"{where} = {text!r} has no unit; a {kind.what} given as a string needs a unit "
-            f"(a plain number without quotes is taken in {kind.unit}); {hint}"
-        )
-    ureg = _registry()
-    try:
-        quantity = ureg.Quantity(stripped)
-    except Exception:  # pint raises many kinds of errors on bad text
-        raise UserError(f"{where} = {text!r} is not a quantity with known units; {hint}") from None
-    try:
-        target = ureg.Quantity(1.0, kind.unit)
-        if quantity.dimensionality != target.dimensionality:
-            raise UserError(
-                f"{where} = {text!r} has dimension {quantity.dimensionality}, "
-                f"but {accepted} is needed ({target.dimensionality}); {hint}"
-            )
-        if "radian" in str(ureg.get_root_units(quantity.units)[1]):
-            # pint takes the radian as dimensionless: "6283 rad/s" would become 6283 Hz
-            if kind.unit == "Hz":
-                raise UserError(
-                    f"{where} = {text!r} is an angular frequency; give a frequency in Hz, "
-                    f"not an angular frequency (rad/s, rpm, deg/s; f = omega / 2 pi); {hint}"
-                )
-            raise UserError(
-                f"{where} = {text!r} has an angle unit (rad, deg, rpm), which a {kind.what} "
-                f"does not take; {hint}"
-            )
-        magnitude = quantity.to(kind.unit).magnitude
-        return float(magnitude)
-    except UserError:
-        raise
-    except Exception:
-        raise UserError(f"{where} = {text!r} cannot be converted to {kind.unit}; {hint}") from None
 
 
 # --------------------------------------------------------------------------------------------

@@ -271,6 +271,32 @@ def parse_study(
     return name, settings
 
 
+#: Outputs that evaluate the supports over the receptance sweep.
+_SWEEP_OUTPUTS = ("receptance", "main_frequencies", "regimes", "propagation", "support_stiffness")
+
+
+def evaluated_spans(settings: StudySettings) -> list[tuple[float, float, str]]:
+    """The frequency spans [Hz] at which a study evaluates the supports, each with the
+    settings that ask for it: the receptance sweep, the TDR bands' edges, the snapshots."""
+    from trackdecay.bands import third_octave_bands
+
+    spans = []
+    if any(o in settings.outputs for o in _SWEEP_OUTPUTS):
+        fmin, fmax, _ = settings.frequency
+        spans.append((fmin, fmax, "study.frequency"))
+    if "tdr" in settings.outputs:
+        bands = third_octave_bands(
+            settings.band_min,
+            settings.band_max,
+            settings.band_base,  # type: ignore[arg-type]
+        )
+        spans.append((float(bands.lower[0]), float(bands.upper[-1]), "study.tdr band edges"))
+    if "waves" in settings.outputs and settings.wave_frequencies:
+        waves = settings.wave_frequencies
+        spans.append((min(waves), max(waves), "study.waves.frequencies"))
+    return spans
+
+
 def study_to_table(name: str, settings: StudySettings) -> dict[str, Any]:
     """Plain data of a ``[study]`` table that :func:`parse_study` turns back into ``settings``."""
     fmin, fmax, step = settings.frequency

@@ -12,9 +12,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from trackdecay.config.components import check_coverage
 from trackdecay.config.grid import Axis, Scenario, build_grid, dataset_dims, lookup, substitute
 from trackdecay.config.quantities import as_table, check_keys
-from trackdecay.config.settings import STUDY_KEYS, parse_study, study_to_table
+from trackdecay.config.settings import STUDY_KEYS, evaluated_spans, parse_study, study_to_table
 from trackdecay.config.tracks import TRACK_KEYS
 from trackdecay.errors import UserError
 from trackdecay.model import Track
@@ -74,7 +75,7 @@ class Study:
         return self.scenarios[0].track
 
 
-def parse(data: Mapping[str, Any], source: str = "") -> Study:
+def parse(data: Mapping[str, Any], source: str = "", base: str | Path | None = None) -> Study:
     """Validate a configuration mapping (what ``tomllib`` returns) and build the study.
 
     Parameters
@@ -83,6 +84,9 @@ def parse(data: Mapping[str, Any], source: str = "") -> Study:
         ``{"track": {...}, "study": {...}}``, both optional.
     source : str
         File name put in front of every message.
+    base : path, optional
+        The folder that table files (``pad = { table = "pad.csv" }``) are relative to;
+        default: the folder of ``source`` when it names a file, else the working directory.
 
     Returns
     -------
@@ -94,8 +98,10 @@ def parse(data: Mapping[str, Any], source: str = "") -> Study:
         For anything the file gets wrong, naming the field, its value and what is accepted.
     """
     prefix = f"{source}: " if source else ""
+    if base is None and source and Path(source).is_file():
+        base = Path(source).parent
     try:
-        return _parse(data)
+        return _parse(data, None if base is None else Path(base))
     except UserError as exc:  # one line, whatever the input held
         message = str(exc).replace("\r", "\\r").replace("\n", "\\n")
         raise UserError(f"{prefix}{message}") from None
@@ -103,27 +109,35 @@ def parse(data: Mapping[str, Any], source: str = "") -> Study:
         raise UserError(f"{prefix}the configuration is nested too deeply") from None
 
 
-def _parse(data: Mapping[str, Any]) -> Study:
+def _parse(data: Mapping[str, Any], base: Path | None) -> Study:
     data = as_table(data, "the configuration", "a table")
     check_keys(data, ["track", "study"], "")
     track_table = as_table(data.get("track", {}), "track", "a table ([track])")
     study_table = as_table(data.get("study", {}), "study", "a table ([study])")
     check_keys(track_table, TRACK_KEYS, "track")
     check_keys(study_table, STUDY_KEYS, "study")
-    axes, scenarios = build_grid(track_table)
+    axes, scenarios = build_grid(track_table, base)
     name, settings = parse_study(study_table, scenarios)
+    spans = evaluated_spans(settings)
+    for scenario in scenarios:  # a table that does not cover what the study evaluates
+        support = scenario.track.support
+        parts = {"track.pad": support.pad, "track.sleeper": support.sleeper}
+        parts["track.ballast"] = support.ballast
+        for low, high, needed_by in spans:
+            check_coverage(parts, low, high, needed_by)
     return Study(name, dict(track_table), axes, scenarios, settings)
 
 
-def loads(text: str, source: str = "<string>") -> Study:
-    """Parse TOML text; malformed TOML is reported with its line and column."""
+def loads(text: str, source: str = "<string>", base: str | Path | None = None) -> Study:
+    """Parse TOML text; malformed TOML is reported with its line and column. ``base``: the
+    folder table files are relative to (see :func:`parse`)."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"{source}: malformed TOML: {exc}") from None
     except RecursionError:
         raise UserError(f"{source}: malformed TOML: nested too deeply") from None
-    return parse(data, source)
+    return parse(data, source, base)
 
 
 def load(path: str | Path) -> Study:
@@ -141,7 +155,7 @@ def load(path: str | Path) -> Study:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise UserError(f"{p}: not UTF-8 text (byte {exc.start}); TOML files are UTF-8") from None
-    return loads(text, str(p))
+    return loads(text, str(p), p.parent)
 
 
 def load_track(path: str | Path) -> Track:

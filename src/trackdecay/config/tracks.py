@@ -1,28 +1,27 @@
-"""The ``[track]`` table: components, presets and the conversion both ways (layer 3).
+"""The ``[track]`` table: its parts, presets and the conversion both ways (layer 3).
 
 :func:`resolve_track` turns one track table (presets, partial overrides, units) into a full
 SI table, :func:`build_track` makes the :class:`~trackdecay.model.Track` of it, and
-:func:`track_to_config` goes back to plain data. Grid lists are not handled here (see
-:mod:`trackdecay.config.grid`).
+:func:`track_to_config` goes back to plain data. The rail, pad, sleeper and ballast are read
+by :mod:`trackdecay.config.components`; the bay and the damper here. Grid lists are not
+handled here (see :mod:`trackdecay.config.grid`).
 """
 
 from __future__ import annotations
 
 import math
 import re
+import warnings
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
-from trackdecay import presets
+from trackdecay import presets, units
+from trackdecay.config import components
 from trackdecay.config.quantities import (
-    AREA,
-    DENSITY,
     LENGTH,
     LOSS,
     MASS,
-    MODULUS,
-    SECOND_MOMENT,
-    SHEAR_COEFFICIENT,
     STIFFNESS,
     Kind,
     as_integer,
@@ -35,12 +34,8 @@ from trackdecay.config.quantities import (
 from trackdecay.errors import UserError
 from trackdecay.model import (
     MIN_SEPARATION,
-    Ballast,
     Damper,
     DamperStage,
-    Rail,
-    RailPad,
-    Sleeper,
     Support,
     Track,
 )
@@ -55,18 +50,6 @@ MAX_BAY = 2.0
 #: Nearest a damper may sit to a support [m]: the rail seat (pad, clamp) takes far more room.
 MIN_DAMPER_CLEARANCE = 0.01
 
-RAIL_FIELDS: dict[str, Kind] = {
-    "youngs_modulus": MODULUS,
-    "shear_modulus": MODULUS,
-    "density": DENSITY,
-    "area": AREA,
-    "second_moment": SECOND_MOMENT,
-    "shear_coefficient": SHEAR_COEFFICIENT,
-    "loss_factor": LOSS,
-}
-PAD_FIELDS: dict[str, Kind] = {"stiffness": STIFFNESS, "loss_factor": LOSS}
-SLEEPER_FIELDS: dict[str, Kind] = {"mass": MASS}
-BALLAST_FIELDS: dict[str, Kind] = {"stiffness": STIFFNESS, "loss_factor": LOSS}
 STAGE_FIELDS: dict[str, Kind] = {"mass": MASS, "stiffness": STIFFNESS, "loss_factor": LOSS}
 
 
@@ -76,29 +59,6 @@ def _missing(where: str, name: str, kind: Kind, presets_text: str) -> UserError:
         f"{where}.{name} is missing; give a {kind.what}, e.g. {kind.example}, or a preset "
         f"{presets_text}"
     )
-
-
-def rail_to_config(rail: Rail) -> dict[str, Any]:
-    """Plain SI table of a rail."""
-    out: dict[str, Any] = {name: float(getattr(rail, name)) for name in RAIL_FIELDS}
-    if rail.name:
-        out["name"] = rail.name
-    return out
-
-
-def pad_to_config(pad: RailPad) -> dict[str, Any]:
-    """Plain SI table of a rail pad."""
-    return {"stiffness": float(pad.stiffness), "loss_factor": float(pad.loss_factor)}
-
-
-def sleeper_to_config(sleeper: Sleeper) -> dict[str, Any]:
-    """Plain SI table of a half sleeper."""
-    return {"mass": float(sleeper.mass)}
-
-
-def ballast_to_config(ballast: Ballast) -> dict[str, Any]:
-    """Plain SI table of the ballast."""
-    return {"stiffness": float(ballast.stiffness), "loss_factor": float(ballast.loss_factor)}
 
 
 def damper_to_config(damper: Damper, positions: Sequence[float] | None = None) -> dict[str, Any]:
@@ -119,11 +79,8 @@ def damper_to_config(damper: Damper, positions: Sequence[float] | None = None) -
     return out
 
 
-#: Named presets of the reference study, per component.
-RAIL_PRESETS: dict[str, Rail] = {"49kg": presets.RAIL_49}
-PAD_PRESETS: dict[str, RailPad] = dict(presets.PADS)
-SLEEPER_PRESETS: dict[str, Sleeper] = {"reference": presets.HALF_SLEEPER}
-BALLAST_PRESETS: dict[str, Ballast] = dict(presets.BALLASTS)
+#: Named presets of the reference study: bays and dampers (the components' presets are in
+#: :mod:`trackdecay.config.components`).
 BAY_PRESETS: dict[str, float] = dict(presets.BAYS)
 DAMPER_PRESETS: dict[str, Damper] = {"reference": presets.RAIL_DAMPER}
 NO_DAMPER = "none"
@@ -139,37 +96,6 @@ TRACK_DEFAULTS: dict[str, Any] = {
     "bays_per_period": 1,
 }
 TRACK_KEYS = ("name", "rail", "pad", "sleeper", "ballast", "bay", "bays_per_period", "damper")
-
-
-def _component(
-    value: object,
-    where: str,
-    fields: Mapping[str, Kind],
-    preset_table: Mapping[str, Any],
-    to_config: Any,
-    extra: Sequence[str] = (),
-) -> dict[str, Any]:
-    """Resolve a preset name or a (partial) table to a full SI table of ``fields``."""
-    names = list(preset_table)
-    if isinstance(value, str):
-        as_string(value, where, names)
-        return dict(to_config(preset_table[value]))
-    table = as_table(value, where, f"a preset name ({', '.join(map(repr, names))}) or a table")
-    allowed = ["preset", *fields, *extra]
-    check_keys(table, allowed, where)
-    out: dict[str, Any] = {}
-    if "preset" in table:
-        preset = as_string(table["preset"], f"{where}.preset", names)
-        out = dict(to_config(preset_table[preset]))
-    for name, kind in fields.items():
-        if name in table:
-            out[name] = parse_quantity(table[name], f"{where}.{name}", kind)
-        elif name not in out:  # no preset to take it from (a loss factor too: 0 is no default)
-            raise _missing(where, name, kind, f"({', '.join(map(repr, names))})")
-    for name in extra:
-        if name in table:
-            out[name] = as_string(table[name], f"{where}.{name}")
-    return out
 
 
 def _bay(value: object, where: str) -> float:
@@ -283,22 +209,24 @@ def _damper_positions(value: object, where: str, bay: float, period: float) -> l
     return sorted(out)
 
 
-def resolve_track(table: Mapping[str, Any], where: str = "track") -> dict[str, Any]:
-    """Full SI table of one track (no grid lists); missing parts take the reference defaults."""
+def resolve_track(
+    table: Mapping[str, Any], where: str = "track", base: Path | None = None
+) -> dict[str, Any]:
+    """Full SI table of one track (no grid lists); missing parts take the reference defaults.
+
+    ``base``: the folder that table files (``pad = { table = "pad.csv" }``) are relative to,
+    the study file's; ``None``: the working directory.
+    """
     check_keys(table, TRACK_KEYS, where)
     merged = {**TRACK_DEFAULTS, **table}
     out: dict[str, Any] = {}
     if "name" in table:
         out["name"] = as_string(table["name"], f"{where}.name")
-    out["rail"] = _component(
-        merged["rail"], f"{where}.rail", RAIL_FIELDS, RAIL_PRESETS, rail_to_config, ("name",)
-    )
-    out["pad"] = _component(merged["pad"], f"{where}.pad", PAD_FIELDS, PAD_PRESETS, pad_to_config)
-    out["sleeper"] = _component(
-        merged["sleeper"], f"{where}.sleeper", SLEEPER_FIELDS, SLEEPER_PRESETS, sleeper_to_config
-    )
-    out["ballast"] = _component(
-        merged["ballast"], f"{where}.ballast", BALLAST_FIELDS, BALLAST_PRESETS, ballast_to_config
+    out["rail"] = components.resolve_rail(merged["rail"], f"{where}.rail")
+    out["pad"] = components.resolve_element(merged["pad"], f"{where}.pad", "pad", base)
+    out["sleeper"] = components.resolve_sleeper(merged["sleeper"], f"{where}.sleeper", base)
+    out["ballast"] = components.resolve_element(
+        merged["ballast"], f"{where}.ballast", "ballast", base
     )
     out["bay"] = _bay(merged["bay"], f"{where}.bay")
     out["bays_per_period"] = as_integer(
@@ -312,12 +240,16 @@ def resolve_track(table: Mapping[str, Any], where: str = "track") -> dict[str, A
 def build_track(resolved: Mapping[str, Any], where: str = "track") -> Track:
     """The :class:`Track` of a resolved table (see :func:`resolve_track`)."""
     try:
-        rail = Rail(**resolved["rail"])
-        support = Support(
-            RailPad(**resolved["pad"]),
-            Sleeper(**resolved["sleeper"]),
-            Ballast(**resolved["ballast"]),
-        )
+        with warnings.catch_warnings():
+            # the components were built (and any unit slip reported, with its field's path)
+            # by resolve_track
+            warnings.simplefilter("ignore", units.PlausibilityWarning)
+            rail = components.build_rail(resolved["rail"])
+            support = Support(
+                components.build_element(resolved["pad"], "pad"),
+                components.build_sleeper(resolved["sleeper"]),
+                components.build_element(resolved["ballast"], "ballast"),
+            )
         damper_table = resolved["damper"]
         damper = None
         positions = None
@@ -335,28 +267,29 @@ def build_track(resolved: Mapping[str, Any], where: str = "track") -> Track:
             damper,
             positions,
             resolved["bays_per_period"],
-            resolved.get("name", "") or _track_name(resolved),
+            resolved.get("name", "") or _track_name(resolved, support),
         )
     except ValueError as exc:  # the model's own checks, should the config's have missed one
         raise UserError(f"{where}: {exc}") from None
 
 
-def _track_name(resolved: Mapping[str, Any]) -> str:
-    pad = resolved["pad"]["stiffness"] / 1e6
-    ballast = resolved["ballast"]["stiffness"] / 1e6
-    text = f"pad {pad:g} MN/m, ballast {ballast:g} MN/m, bay {resolved['bay']:g} m"
+def _track_name(resolved: Mapping[str, Any], support: Support) -> str:
+    pad = components.describe(resolved["pad"], support.pad)
+    ballast = components.describe(resolved["ballast"], support.ballast)
+    text = f"pad {pad}, ballast {ballast}, bay {resolved['bay']:g} m"
     return text + (", dampers" if resolved["damper"] != NO_DAMPER else "")
 
 
 def track_to_config(track: Track) -> dict[str, Any]:
-    """Plain SI table of a track; :func:`parse` of ``{"track": it}`` builds an equal track."""
+    """Plain SI table of a track; :func:`parse` of ``{"track": it}`` builds an equal track
+    (every component, whatever its model: tables inline)."""
     out: dict[str, Any] = {}
     if track.name:
         out["name"] = track.name
-    out["rail"] = rail_to_config(track.rail)
-    out["pad"] = pad_to_config(track.support.pad)
-    out["sleeper"] = sleeper_to_config(track.support.sleeper)
-    out["ballast"] = ballast_to_config(track.support.ballast)
+    out["rail"] = components.rail_table(track.rail)
+    out["pad"] = components.element_table(track.support.pad)
+    out["sleeper"] = components.sleeper_table(track.support.sleeper)
+    out["ballast"] = components.element_table(track.support.ballast)
     out["bay"] = float(track.sleeper_bay)
     out["bays_per_period"] = int(track.bays_per_period)
     if track.damper is None or not track.has_dampers:

@@ -685,3 +685,73 @@ def _generic(var: str, tdr: bool) -> Callable[[xr.Dataset], tuple[Any, pd.DataFr
 def close(fig: Any) -> None:
     """Release a figure's memory."""
     _plt().close(fig)
+
+
+# -- dynamic stiffness of the supports (components.md §2; not in the paper) -----------------
+
+
+def _distinct_supports(da: xr.DataArray) -> list[tuple[str, xr.DataArray]]:
+    """One ``(label, curves)`` per distinct support of ``da`` (dims ``support_part``,
+    ``frequency`` and the grid's), labelled by the grid coordinates that tell them apart."""
+    kept: list[tuple[dict, xr.DataArray]] = []
+    for sel, _ in _scenario_labels(da, ("support_part", "frequency")):
+        curves = da.sel(**sel)
+        if not any(np.array_equal(curves.values, other.values) for _, other in kept):
+            kept.append((sel, curves))
+    varying = [d for d in (kept[0][0] if kept else {}) if len({str(s[d]) for s, _ in kept}) > 1]
+    out = []
+    for sel, curves in kept:
+        label = ", ".join(_dim_label(da, str(d), sel[d]) for d in varying)
+        out.append((label or "every scenario", curves))
+    return out
+
+
+def _support_stiffness(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+    _require(ds, ["support_stiffness"])
+    da = ds["support_stiffness"]
+    frequency = ds["frequency"].values
+    fig, axes = _grid(2, 2, height=3.3)
+    for k, (label, curves) in enumerate(_distinct_supports(da)):
+        colour = COLOURS[k % len(COLOURS)]
+        style = LINESTYLES[(k // len(COLOURS)) % len(LINESTYLES)]
+        pad = curves.sel(support_part="pad").values
+        seat = curves.sel(support_part="sleeper_on_ballast").values
+        total = curves.sel(support_part="support").values
+        axes[0, 0].loglog(frequency, np.abs(pad) / 1e6, color=colour, ls=style, label=label)
+        axes[1, 0].semilogx(frequency, pad.imag / pad.real, color=colour, ls=style, label=label)
+        axes[0, 1].loglog(frequency, np.abs(total) / 1e6, color=colour, ls=style, label=label)
+        axes[0, 1].loglog(frequency, np.abs(seat) / 1e6, color=colour, ls=":", lw=1.0)
+        axes[1, 1].semilogx(frequency, np.degrees(np.angle(total)), color=colour, ls=style)
+        axes[1, 1].semilogx(frequency, np.degrees(np.angle(seat)), color=colour, ls=":", lw=1.0)
+    titles = (
+        ((0, 0), "rail pad: |k_p|", "|K| [MN/m]"),
+        ((1, 0), "rail pad: loss factor", "η = Im K / Re K [-]"),
+        ((0, 1), "support |k_t| (solid), sleeper on ballast |K_s| (dotted)", "|K| [MN/m]"),
+        ((1, 1), "support (solid), sleeper on ballast (dotted): phase", "arg K [deg]"),
+    )
+    for n, ((i, j), title, ylabel) in enumerate(titles):
+        ax = axes[i, j]
+        _panel_title(ax, n, title)
+        ax.set_xlabel("Frequency [Hz]")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, which="major", alpha=0.35)
+        ax.set_xlim(frequency[0], frequency[-1])
+    from matplotlib.ticker import FuncFormatter
+
+    for ax in axes[0]:  # plain numbers on the log stiffness axes
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
+    axes[1, 0].set_ylim(bottom=0)
+    axes[1, 1].set_ylim(-5, 185)
+    axes[1, 1].set_yticks([0, 45, 90, 135, 180])
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    if len(labels) > 1 or labels != ["every scenario"]:
+        fig.legend(handles, labels, loc="outside lower center", ncols=3, fontsize="small")
+    frame = _tidy(da.real, "real_n_per_m")
+    values = da.values.ravel()
+    frame["imag_n_per_m"] = values.imag
+    frame["magnitude_n_per_m"] = np.abs(values)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        frame["loss_factor"] = values.imag / values.real
+    frame["phase_deg"] = np.degrees(np.angle(values))
+    return fig, frame

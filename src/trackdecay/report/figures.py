@@ -27,6 +27,7 @@ from trackdecay.report.draw import (
     LETTERS,
     NotApplicable,
     _ballast_label,
+    _distinct_supports,
     _fig04,
     _fig05,
     _fig08,
@@ -38,6 +39,7 @@ from trackdecay.report.draw import (
     _generic,
     _pad_label,
     _receptance_by_support,
+    _support_stiffness,
     _supported_snapshots,
     _tdr_by_support,
     close,
@@ -333,6 +335,19 @@ def _generic_caption(what: str) -> Callable[[xr.Dataset], str]:
     )
 
 
+def _support_caption(ds: xr.Dataset) -> str:
+    supports = _distinct_supports(ds["support_stiffness"])
+    if len(supports) == 1:
+        lines = "one support for every scenario"
+    else:
+        lines = f"{len(supports)} distinct supports: " + "; ".join(_plain(t) for t, _ in supports)
+    return (
+        "Dynamic stiffness of the supports over frequency: the rail pad (magnitude and loss "
+        "factor Im K / Re K), the sleeper on its ballast (rail-seat stiffness K_s, dotted) and "
+        f"the whole support k_t = k_p K_s / (k_p + K_s) (magnitude and phase); {lines}"
+    )
+
+
 FIGURES: tuple[Figure, ...] = (
     Figure("fig02", _receptance_caption(0), _receptance_by_support(0), "Fig. 2"),
     Figure("fig03", _receptance_caption(1), _receptance_by_support(1), "Fig. 3"),
@@ -362,4 +377,5 @@ FIGURES: tuple[Figure, ...] = (
     Figure("floquet", _floquet_caption, _floquet),
     Figure("receptance", _generic_caption("Point receptance"), _generic("receptance", False)),
     Figure("tdr", _generic_caption("Track decay rate"), _generic("tdr", True)),
+    Figure("support_stiffness", _support_caption, _support_stiffness),
 )

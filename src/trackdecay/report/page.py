@@ -9,6 +9,7 @@ HTML, so the two pages always hold the same sections in the same order.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Sequence
 from html import escape
 from typing import Any
@@ -38,25 +39,107 @@ def _g(value: float, scale: float = 1.0, unit: str = "") -> str:
     return f"{value / scale:.4g} {unit}".strip()
 
 
+def _element_quantities(part: dict[str, Any], what: str, sub: str) -> dict[str, str]:
+    """Model and parameters of a pad or the ballast (a record of :mod:`dataclasses`)."""
+    if "static_stiffness" in part:  # FractionalZener
+        out = {
+            f"{what} model": "fractional Zener k₀(1 + a(iωτ)^α)/(1 + (iωτ)^α)"
+            + (" (storage part only)" if part.get("storage_only") else ""),
+            f"{what} static stiffness k₀": _g(part["static_stiffness"], 1e6, "MN/m"),
+            f"{what} high-frequency stiffness a k₀": _g(
+                part["stiffness_ratio"] * part["static_stiffness"], 1e6, "MN/m"
+            ),
+            f"{what} relaxation time τ": _g(part["relaxation_time"], 1e-6, "µs"),
+            f"{what} fractional order α": _g(part["order"]),
+        }
+        if part.get("temperature") is not None:
+            out[f"{what} temperature (WLF reference)"] = (
+                f"{part['temperature']:g} °C ({part['reference_temperature']:g} °C)"
+            )
+        return out
+    if "damping" in part:  # Viscous
+        return {
+            f"{what} model": "viscous k + iωc",
+            f"{what} stiffness k_{sub}": _g(part["stiffness"], 1e6, "MN/m"),
+            f"{what} damping c_{sub}": _g(part["damping"], 1e3, "kN s/m"),
+        }
+    if "storage_stiffness" in part:  # StiffnessTable
+        f, k, eta = part["frequency"], part["storage_stiffness"], part["loss_factor"]
+        name = f" {part['name']}" if part.get("name") else ""
+        return {
+            f"{what} model": f"table{name}, k(f)(1 + iη(f)) in log f"
+            + (", end values held outside" if part.get("extrapolate") else ""),
+            f"{what} table frequencies": f"{f[0]:g}-{f[-1]:g} Hz ({len(f)} rows)",
+            f"{what} storage stiffness k_{sub}(f)": f"{min(k) / 1e6:.4g}-{max(k) / 1e6:.4g} MN/m",
+            f"{what} loss factor η_{sub}(f)": f"{min(eta):.4g}-{max(eta):.4g}",
+        }
+    return {  # RailPad, Ballast: hysteretic
+        f"{what} stiffness k_{sub}": _g(part["stiffness"], 1e6, "MN/m"),
+        f"{what} loss factor η_{sub}": _g(part["loss_factor"]),
+    }
+
+
+def _sleeper_quantities(part: dict[str, Any]) -> dict[str, str]:
+    """Model and parameters of the sleeper."""
+    if "segments" in part:  # BeamSleeper
+        pieces = part["segments"]
+        half = sum(p["length"] for p in pieces)
+        mass = sum(p["density"] * p["area"] * p["length"] for p in pieces)
+        theory = "Timoshenko" if part["theory"] == "timoshenko" else "Euler-Bernoulli"
+        out = {
+            "sleeper model": f"{theory} beam on {part['foundation'].replace('_', '-')} ballast"
+            + (f", {len(pieces)} pieces" if len(pieces) > 1 else ""),
+            "sleeper length": _g(2 * half, 1, "m"),
+            "half-sleeper mass M_t": _g(mass, 1, "kg"),
+            "rail seat from the sleeper's centre": _g(part["rail_seat"], 1, "m"),
+            "sleeper loss factor": _g(part["loss_factor"]),
+        }
+        first = pieces[0]
+        label = " (centre piece)" if len(pieces) > 1 else ""
+        out[f"sleeper Young's modulus E{label}"] = _g(first["youngs_modulus"], 1e9, "GPa")
+        out[f"sleeper second moment of area I{label}"] = _g(first["second_moment"], 1e-8, "cm⁴")
+        out[f"sleeper cross-section area A{label}"] = _g(first["area"], 1e-4, "cm²")
+        return out
+    if "receptance" in part:  # SleeperReceptance: receptance as [real, imag] pairs
+        f = part["frequency"]
+        name = f" {part['name']}" if part.get("name") else ""
+        re0 = part["receptance"][0][0]
+        w0 = 2 * math.pi * f[0]
+        return {
+            "sleeper model": f"rail-seat receptance table{name} of the free sleeper, ballast "
+            "as a spring under the seat",
+            "sleeper table frequencies": f"{f[0]:g}-{f[-1]:g} Hz ({len(f)} rows)",
+            "half-sleeper apparent mass at the first row": _g(-1 / (w0**2 * re0), 1, "kg"),
+        }
+    return {"half-sleeper mass M_t": _g(part["mass"], 1, "kg")}
+
+
 def track_quantities(record: dict[str, Any]) -> dict[str, str]:
-    """Readable ``quantity -> value with unit`` of one track record (dataclasses.asdict)."""
+    """Readable ``quantity -> value with unit`` of one track record (dataclasses.asdict):
+    every component's model and its parameters."""
     rail, support = record["rail"], record["support"]
-    out = {
+    out = {}
+    if rail.get("name"):
+        out["rail"] = str(rail["name"])
+    out |= {
         "rail Young's modulus E": _g(rail["youngs_modulus"], 1e9, "GPa"),
         "rail shear modulus G": _g(rail["shear_modulus"], 1e9, "GPa"),
         "rail density ρ": _g(rail["density"], 1, "kg/m³"),
         "rail cross-section area S": _g(rail["area"], 1e-4, "cm²"),
         "rail second moment of area I": _g(rail["second_moment"], 1e-8, "cm⁴"),
-        "rail mass per length ρS": _g(rail["density"] * rail["area"], 1, "kg/m"),
+    }
+    if rail.get("mass_per_length") is not None:
+        out["rail mass per length m (translational)"] = _g(rail["mass_per_length"], 1, "kg/m")
+    else:
+        out["rail mass per length m = ρS"] = _g(rail["density"] * rail["area"], 1, "kg/m")
+    out |= {
         "rail shear coefficient κ": _g(rail["shear_coefficient"]),
         "rail loss factor η": _g(rail["loss_factor"]),
-        "pad stiffness k_p": _g(support["pad"]["stiffness"], 1e6, "MN/m"),
-        "pad loss factor η_p": _g(support["pad"]["loss_factor"]),
-        "half-sleeper mass M_t": _g(support["sleeper"]["mass"], 1, "kg"),
-        "ballast stiffness k_b": _g(support["ballast"]["stiffness"], 1e6, "MN/m"),
-        "ballast loss factor η_b": _g(support["ballast"]["loss_factor"]),
-        "sleeper bay L": _g(record["sleeper_bay"], 1, "m"),
     }
+    out |= _element_quantities(support["pad"], "pad", "p")
+    out |= _sleeper_quantities(support["sleeper"])
+    out |= _element_quantities(support["ballast"], "ballast", "b")
+    out["sleeper bay L"] = _g(record["sleeper_bay"], 1, "m")
     damper = record.get("damper")
     if damper:
         for j, stage in enumerate(damper["stages"], start=1):

@@ -103,7 +103,18 @@ def study_attrs(run: StudyRun, title: str) -> dict[str, Any]:
 
 
 def _track_record(track: Track) -> dict[str, Any]:
-    return dataclasses.asdict(track)
+    """The track's fields as plain JSON data (a complex receptance as ``[real, imag]``)."""
+    return _plain(dataclasses.asdict(track))
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, complex):
+        return [value.real, value.imag]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
 
 
 def _describe_solvers(solvers: set[str]) -> str:

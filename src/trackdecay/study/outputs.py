@@ -59,6 +59,7 @@ __all__ = [
     "LIGHT_DAMPING_SUPPORTS",
     "REGISTRY",
     "SNAPSHOT_RAIL_LOSS",
+    "SUPPORT_PARTS",
     "Output",
     "StudyRun",
     "decay_rates",
@@ -494,6 +495,37 @@ def _damper(run: StudyRun) -> None:
     )
 
 
+#: The parts of a support whose dynamic stiffness ``support_stiffness`` holds: the pad, the
+#: sleeper on its ballast (rail-seat stiffness K_s) and the whole support in series (k_t).
+SUPPORT_PARTS = ("pad", "sleeper_on_ballast", "support")
+
+
+def _support_stiffness(run: StudyRun) -> None:
+    # model.md §3 / components.md §2: k_p(omega), K_s(omega) and k_t = k_p K_s / (k_p + K_s)
+    omega = 2 * np.pi * run.frequency
+    parts: dict[Track, NDArray[np.complex128]] = {}
+    for track in run.bare_tracks:
+        support = track.support
+        parts[track] = np.stack(
+            [
+                support.pad.dynamic_stiffness(omega),
+                support.seat_stiffness(omega),
+                support.dynamic_stiffness(omega),
+            ]
+        )
+    run.coords["support_part"] = list(SUPPORT_PARTS)
+    run.add_per_scenario(
+        "support_stiffness",
+        ("support_part", "frequency"),
+        np.array([parts[run.bare[k]] for k in run.keys]),
+        {
+            "units": "N/m",
+            "long_name": "dynamic stiffness of the pad, the sleeper on its ballast and the "
+            "whole support",
+        },
+    )
+
+
 #: Every output, in the order of :data:`~trackdecay.study.settings.OUTPUTS`.
 REGISTRY: dict[str, Output] = {
     o.name: o
@@ -510,6 +542,7 @@ REGISTRY: dict[str, Output] = {
         Output("propagation", _propagation),
         Output("waves", _waves, tasks=lambda run: 1, scenario=_first),
         Output("damper", _damper, scenario=_first_with_damper),
+        Output("support_stiffness", _support_stiffness),
     )
 }
 if tuple(REGISTRY) != OUTPUTS:  # pragma: no cover - a slip when adding an output

@@ -59,7 +59,16 @@ __all__ = [
 
 #: Everything a study can compute, in the order it is computed (the one list; each name has
 #: one function in :data:`trackdecay.study.outputs.REGISTRY`).
-OUTPUTS = ("receptance", "tdr", "main_frequencies", "regimes", "propagation", "waves", "damper")
+OUTPUTS = (
+    "receptance",
+    "tdr",
+    "main_frequencies",
+    "regimes",
+    "propagation",
+    "waves",
+    "damper",
+    "support_stiffness",
+)
 #: Study-file spelling of the outputs that have one (``outputs = ["frequencies"]``).
 FILE_NAMES = {"main_frequencies": "frequencies"}
 #: Outputs read off resonance peaks: they need :data:`MIN_FEATURE_FREQUENCIES`.
