@@ -215,6 +215,23 @@ def parse_text(text: str, unit: str, where: str, what: str = "", example: str = 
     return _convert(quantity, unit, where, repr(text), what, hint)
 
 
+def _decimal_scaled(quantity: Any, unit: str) -> float | None:
+    """``quantity`` in ``unit`` rounded once, when the units differ by a whole factor (a
+    decimal prefix: ``"100 us"`` is 1e-4 s, not 100 x 1e-6 = 9.999999999999999e-05);
+    ``None`` otherwise (offset units such as degC, other factors: pint's conversion)."""
+    ureg = quantity._REGISTRY
+    target = unit or "dimensionless"
+    if "[temperature]" in str(quantity.dimensionality):
+        return None
+    magnitude = float(quantity.magnitude)
+    factor = float(ureg.Quantity(1.0, quantity.units).to(target).magnitude)
+    for scale, divide in ((factor, False), (1.0 / factor if factor else 0.0, True)):
+        whole = round(scale)
+        if 1 <= whole < 2**53 and abs(scale - whole) <= 1e-9 * whole:
+            return magnitude / whole if divide else magnitude * whole
+    return None
+
+
 def _quantity(text: str) -> Any:
     """pint's quantity of ``text``; "number unit" is parsed as such first, so that offset
     units (``"20 degC"``, which pint's expression parser refuses) work too."""
@@ -247,7 +264,7 @@ def _convert(quantity: Any, unit: str, where: str, shown: str, what: str, hint: 
         )
     try:
         converted = quantity.to(unit) if unit else quantity.to("dimensionless")
-        number = float(converted.magnitude)
+        number = _decimal_scaled(quantity, unit) or float(converted.magnitude)
     except Exception:
         raise ValueError(
             f"{where} = {shown} has dimension {quantity.dimensionality}, but {accepted} is "

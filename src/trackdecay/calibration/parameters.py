@@ -233,18 +233,8 @@ def unit_of(path: ParameterPath) -> Unit:
     """Unit of a parameter from its field name (``stiffness`` N/m, ``mass`` kg, ...)."""
     from trackdecay import config
 
-    kinds = {
-        "stiffness": config.STIFFNESS,
-        "mass": config.MASS,
-        "loss_factor": config.LOSS,
-        "youngs_modulus": config.MODULUS,
-        "shear_modulus": config.MODULUS,
-        "density": config.DENSITY,
-        "area": config.AREA,
-        "second_moment": config.SECOND_MOMENT,
-        "shear_coefficient": config.SHEAR_COEFFICIENT,
-        "sleeper_bay": config.LENGTH,
-    }
+    # every component field the study files know (pad.static_stiffness, ...), and the bay
+    kinds = {**config.FIELD_KINDS, "sleeper_bay": config.LENGTH}
     kind = kinds.get(path.leaf)
     if kind is None:  # a field this module does not know: plain SI numbers, any sign
         kind = config.Kind("", path.leaf, "1.0", -math.inf)

@@ -44,6 +44,7 @@ from __future__ import annotations
 from trackdecay.config.components import (
     BALLAST_PRESETS,
     ELEMENT_MODELS,
+    FIELD_KINDS,
     PAD_PRESETS,
     RAIL_PRESETS,
     SLEEPER_MODELS,
@@ -105,6 +106,7 @@ __all__ = [
     "ELEMENT_MODELS",
     "EXAMPLE",
     "EXAMPLES",
+    "FIELD_KINDS",
     "FILE_OUTPUTS",
     "FREQUENCY",
     "LENGTH",

@@ -43,6 +43,7 @@ from trackdecay import components, presets, units
 from trackdecay.components import library
 from trackdecay.components.elements import StiffnessTable
 from trackdecay.components.flexible_sleepers import (
+    CONCRETE_POISSON,
     RECTANGLE_SHEAR_COEFFICIENT,
     SleeperReceptance,
 )
@@ -150,6 +151,23 @@ VALUE_LISTS: dict[str, tuple[str, ...]] = {
     "table": tuple(TABLE_COLUMNS),
     "receptance": tuple(RECEPTANCE_COLUMNS),
     "beam": ("segments",),
+}
+
+#: The kind of every numeric field of a component by its name (one home: the study file
+#: reads it, ``trackdecay fit`` reads bounds with it). Table columns are not fields.
+FIELD_KINDS: dict[str, Kind] = {
+    **RAIL_FIELDS,
+    **RAIL_OPTIONAL,
+    **{
+        name: kind
+        for fields in ELEMENT_FIELDS.values()
+        for part in fields
+        for name, kind in part.items()
+    },
+    **SEGMENT_FIELDS,
+    **SEGMENT_OPTIONAL,
+    "mass": MASS,
+    "rail_seat": LENGTH,
 }
 
 # --------------------------------------------------------------------------------------------
@@ -408,12 +426,29 @@ def build_element(table: Mapping[str, Any], role: str) -> ResilientElement:
 # Sleepers
 
 
+def _section(piece: Mapping[str, Any]) -> dict[str, Any]:
+    """A beam piece's table, its shear modulus left out when it is the default E / 2.4
+    (concrete, Poisson's ratio 0.2): then a new E gives a new G."""
+    out = dict(piece)
+    default = out["youngs_modulus"] / (2 * (1 + CONCRETE_POISSON))
+    if out.get("shear_modulus") == default:
+        del out["shear_modulus"]
+    return out
+
+
 def sleeper_table(sleeper: SleeperModel) -> dict[str, Any]:
-    """Plain SI table of a sleeper (``model`` left out for a rigid mass)."""
+    """Plain SI table of a sleeper (``model`` left out for a rigid mass; a uniform beam as
+    one section, ``length`` the whole sleeper's, so that its fields can be grid axes)."""
     data = _without_default_model(sleeper.as_dict(), "rigid")
     if data.get("storage_only") is False:
         del data["storage_only"]
-    return data
+    if data.get("model") != "beam":
+        return data
+    pieces = [_section(p) for p in data.pop("segments")]
+    if len(pieces) > 1:
+        return {**data, "segments": pieces}
+    section = {**pieces[0], "length": 2 * pieces[0]["length"]}
+    return {"model": "beam", **section, **{k: v for k, v in data.items() if k != "model"}}
 
 
 _BEAM_KEYS = ("rail_seat", "theory", "foundation", "loss_factor", "segments", "name")
@@ -439,6 +474,8 @@ def resolve_sleeper(value: object, where: str, base: Path | None = None) -> dict
     if "preset" in table:
         preset = as_string(table["preset"], f"{where}.preset", names)
         start = SLEEPER_PRESETS[preset].as_dict()
+        if start["model"] == "beam":  # its pieces, a default shear modulus left out
+            start["segments"] = [_section(p) for p in start["segments"]]
     default = start.get("model", "receptance" if "receptance" in table else "rigid")
     model = as_string(table.get("model", default), f"{where}.model", SLEEPER_MODELS)
     if start and model != start["model"]:
@@ -475,7 +512,7 @@ def _beam(table: Mapping[str, Any], where: str, start: Mapping[str, Any]) -> dic
         out["segments"] = _segments(table["segments"], f"{where}.segments")
     elif given and out.get("segments"):
         out["segments"] = _override_pieces(table, where, out["segments"])
-    else:
+    elif not out.get("segments"):  # one uniform section, from the table alone
         piece = {k: table[k] for k in given}
         if "length" in piece:
             total = parse_quantity(piece.pop("length"), f"{where}.length", LENGTH)
@@ -538,8 +575,8 @@ def _segments(value: object, where: str) -> list[dict[str, Any]]:
 def _override_pieces(
     table: Mapping[str, Any], where: str, pieces: Sequence[Mapping[str, Any]]
 ) -> list[dict[str, Any]]:
-    """A preset's pieces with the fields given applied to each; a new Young's modulus scales
-    the shear modulus alike (the preset's E/G is kept) unless shear_modulus is given."""
+    """A preset's pieces with the fields given applied to each (a shear modulus the preset
+    derives from E, as for concrete, follows a new E; an explicit one stays)."""
     if "length" in table and len(pieces) != 1:
         raise UserError(
             f"{where}.length overrides a stepped sleeper ({len(pieces)} pieces); give segments"
@@ -552,10 +589,6 @@ def _override_pieces(
                 new[name] = parse_quantity(table[name], f"{where}.{name}", kind)
         if "length" in table:
             new["length"] = new["length"] / 2
-        if "youngs_modulus" in table and "shear_modulus" not in table:
-            new["shear_modulus"] = (
-                piece["shear_modulus"] * new["youngs_modulus"] / piece["youngs_modulus"]
-            )
         out.append(new)
     return out
 
@@ -594,7 +627,12 @@ def _receptance(
 
 def build_sleeper(table: Mapping[str, Any]) -> SleeperModel:
     """The sleeper of a resolved table."""
-    return library.sleeper_from_dict({k: v for k, v in table.items() if k != "label"})
+    data = {k: v for k, v in table.items() if k != "label"}
+    if data.get("model") == "beam" and "segments" not in data:  # one uniform section
+        section = {k: data.pop(k) for k in (*SEGMENT_FIELDS, *SEGMENT_OPTIONAL) if k in data}
+        section["length"] = section["length"] / 2
+        data["segments"] = [section]
+    return library.sleeper_from_dict(data)
 
 
 # --------------------------------------------------------------------------------------------
@@ -641,6 +679,7 @@ def check_coverage(parts: Mapping[str, Any], low: float, high: float, needed_by:
 __all__ = [
     "BALLAST_PRESETS",
     "ELEMENT_MODELS",
+    "FIELD_KINDS",
     "PAD_PRESETS",
     "RAIL_PRESETS",
     "SLEEPER_MODELS",

@@ -174,15 +174,16 @@ def _distinct_labels(axis: Axis, entries: Sequence[Any], where: str) -> tuple[An
     """The axis labels, those derived (not given) made distinct by what their entries set."""
     labels = list(axis.labels)
     explicit = [_explicit_label(v) for v in axis.values]
+    repeated = {label for label in labels if labels.count(label) > 1}
     for j, label in enumerate(labels):
-        if explicit[j] or labels.count(label) == 1:
+        if explicit[j] or label not in repeated:
             continue
         given = axis.values[j]
         resolved = entries[j]
         parts = []
         if isinstance(given, Mapping) and isinstance(resolved, Mapping):
             for key in given:
-                if key in ("preset", "label", "name") or key not in resolved:
+                if key in ("preset", "label", "name", "model") or key not in resolved:
                     continue
                 shown = "stages" if key == "stages" else key
                 parts.append(f"{shown}={_difference_text(resolved[key])}")
@@ -237,15 +238,23 @@ def label_text(value: object) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
+#: What :func:`lookup` returns for a path the resolved table does not have (an axis over a
+#: way of writing a component, e.g. its table file, rather than over one of its fields).
+MISSING = object()
+
+
 def lookup(table: Any, path: Sequence[str | int]) -> Any:
-    """The entry of a (resolved) track table at an axis path."""
+    """The entry of a (resolved) track table at an axis path, or :data:`MISSING`."""
     for p in path:
-        if isinstance(p, int):
-            table = table["stages"][p] if isinstance(table, Mapping) else table[p]
-        elif p == "stages":
-            continue
-        else:
-            table = table[p]
+        try:
+            if isinstance(p, int):
+                table = table["stages"][p] if isinstance(table, Mapping) else table[p]
+            elif p == "stages":
+                continue
+            else:
+                table = table[p]
+        except (KeyError, IndexError, TypeError):
+            return MISSING
     return table
 
 
@@ -307,6 +316,16 @@ def build_grid(
             for j in range(len(axis.values))
         ]
         entries = [lookup(resolved, axis.path) for _, resolved in firsts]
+        if any(e is MISSING for e in entries):  # written, not a field: labels as written
+            entries = list(axis.values)
+            others = [a for a in axes if a is not axis and a.path[0] == axis.path[0]]
+            if others:
+                raise UserError(
+                    f"{where} is a grid list of how track.{axis.path[0]} is written (its "
+                    f"table resolves otherwise) beside another list in it "
+                    f"(track.{others[0].name}); give a list of whole {axis.path[0]} tables "
+                    "instead"
+                )
         seen: dict[Track, int] = {}
         for j, (track, _) in enumerate(firsts):
             k = seen.setdefault(track, j)

@@ -13,7 +13,15 @@ from pathlib import Path
 from typing import Any
 
 from trackdecay.config.components import check_coverage
-from trackdecay.config.grid import Axis, Scenario, build_grid, dataset_dims, lookup, substitute
+from trackdecay.config.grid import (
+    MISSING,
+    Axis,
+    Scenario,
+    build_grid,
+    dataset_dims,
+    lookup,
+    substitute,
+)
 from trackdecay.config.quantities import as_table, check_keys
 from trackdecay.config.settings import STUDY_KEYS, evaluated_spans, parse_study, study_to_table
 from trackdecay.config.tracks import TRACK_KEYS
@@ -173,9 +181,12 @@ def study_to_config(study: Study) -> dict[str, Any]:
     track: Any = dict(study.scenarios[0].resolved)
     for axis in study.axes:
         entries = []
+        path = axis.path
+        if lookup(study.scenarios[0].resolved, path) is MISSING:
+            path = path[:1]  # a way of writing a component: the list of its resolved tables
         for j, label in enumerate(axis.labels):
             index = [dict(s.coords)[axis.name] == label for s in study.scenarios].index(True)
-            entry = lookup(study.scenarios[index].resolved, axis.path)
+            entry = lookup(study.scenarios[index].resolved, path)
             if isinstance(entry, Mapping):
                 entry = {**entry, "label": str(label)}
             elif isinstance(entry, list) and entry and isinstance(entry[0], Mapping):
@@ -183,7 +194,7 @@ def study_to_config(study: Study) -> dict[str, Any]:
             elif isinstance(label, str) and not isinstance(entry, list):
                 entry = axis.values[j] if isinstance(axis.values[j], str) else label
             entries.append(entry)
-        track = substitute(track, axis.path, entries)
+        track = substitute(track, path, entries)
     study_out = study_to_table(study.name, study.settings)
     return {"track": track, "study": study_out}
 
