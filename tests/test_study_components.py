@@ -600,3 +600,138 @@ def test_example_with_stdout_points_at_the_shipped_table(
         warnings.simplefilter("error")
         track = config.loads(text).single_track()
     assert isinstance(track.support.pad, td.StiffnessTable)
+
+
+@pytest.mark.parametrize("sleeper", ["B70-beam", "timber-beam", "B70"])
+def test_pinned_pinned_is_not_a_flexible_sleepers_mode(sleeper: str) -> None:
+    """A flexible sleeper's bending modes are prominent mid-span peaks above the high
+    resonance, and peaks above the sleeper too; the pinned-pinned peak is the one with its
+    node at the supports, next to the simply supported span (model.md §9 check: 0.2 %).
+    With a rigid sleeper nothing changes."""
+    track = _track(
+        td.FractionalZener(90e6, 3.0, 1e-4, 0.5), td.sleeper(sleeper), td.Ballast(100e6, 1.0)
+    )
+    frequency = np.arange(20.0, 2500.0, 1.0)
+    light = track.light_damping()
+    curves = [receptance(light, frequency, p).values for p in ("midspan", "above_sleeper")]
+    span = features.simply_supported_frequency(track.rail.properties, track.sleeper_bay)
+    found = features.main_frequencies(frequency, *curves, span_frequency=span)
+    assert found.pinned_pinned == pytest.approx(span, rel=2e-3)
+    if sleeper == "B70":  # the rule without the span's frequency finds it too
+        assert features.main_frequencies(frequency, *curves).pinned_pinned == found.pinned_pinned
+
+
+SOLVER_STUDY = f"""
+[track]
+rail = "60E1"
+pad = {ZENER_TOML}
+sleeper = "B70-beam"
+bay = "600 mm"
+damper = ["none", "reference"]
+[track.ballast]
+model = "table"
+frequency = [5, 100, 1000, 5000]
+storage_stiffness = ["100 MN/m", "110 MN/m", "130 MN/m", "150 MN/m"]
+loss_factor = [0.8, 0.9, 1.0, 1.0]
+[study]
+method = "METHOD"
+outputs = ["receptance", "tdr", "frequencies", "regimes", "propagation", "waves", "damper",
+           "support_stiffness"]
+frequency = {{ min = "20 Hz", max = "1300 Hz", step = "8 Hz" }}
+tdr = {{ min = "200 Hz", max = "1000 Hz", points_per_band = 2, extent_bays = 4 }}
+waves = {{ frequencies = ["600 Hz"], free_frequency = "1000 Hz", half_length = "1.2 m" }}
+"""
+
+
+def _run(folder: Path, method: str, report: bool) -> Path:
+    """``trackdecay run`` of a Zener pad, a table ballast and a beam sleeper, with and
+    without dampers, every output."""
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "s.toml").write_text(SOLVER_STUDY.replace("METHOD", method), "utf-8")
+    args = ["run", str(folder / "s.toml"), "-o", str(folder / "run"), "--no-progress"]
+    assert main(args if report else [*args, "--no-report"]) == 0
+    return folder / "run"
+
+
+EVERY_OUTPUT = (
+    "receptance", "tdr", "main_frequency", "damped_main_frequency", "wave_regime",
+    "principal_decay_rate", "free_wave", "supported_wave", "damper_transfer",
+    "support_stiffness",
+)  # fmt: skip
+
+
+def test_periodic_run_of_the_new_components_has_every_output(tmp_path: Path) -> None:
+    """Every output of the exact periodic solver, finite, and the report's figure."""
+    from trackdecay.io import load_dataset
+
+    run = _run(tmp_path, "periodic", report=True)
+    ds = load_dataset(run / "results.nc")
+    for name in EVERY_OUTPUT:
+        assert np.isfinite(np.abs(ds[name].values)).any(), name
+    assert (run / "report" / "figures" / "support_stiffness.png").is_file()
+    span = features.simply_supported_frequency(td.rail("60E1").properties, 0.6)
+    pinned = ds["main_frequency"].sel(feature="pinned_pinned").values
+    assert pinned == pytest.approx(np.full(pinned.shape, span), rel=3e-3)  # not a sleeper mode
+
+
+@pytest.mark.slow
+def test_truncated_run_of_the_new_components_agrees_with_the_periodic(tmp_path: Path) -> None:
+    """Every output of the truncated solver too, and the two agree: receptance within 2 %
+    (its N is chosen for a 1 % estimated error), TDR within 0.1 dB/m, main frequencies within
+    0.5 %, the support stiffness identical."""
+    from trackdecay.io import load_dataset
+
+    periodic = load_dataset(_run(tmp_path / "p", "periodic", report=False) / "results.nc")
+    truncated = load_dataset(_run(tmp_path / "t", "truncated", report=False) / "results.nc")
+    assert set(periodic.data_vars) == set(truncated.data_vars) >= set(EVERY_OUTPUT)
+    ratio = np.abs(truncated["receptance"].values / periodic["receptance"].values - 1)
+    assert ratio.max() < 0.02
+    assert np.abs(truncated["tdr"].values - periodic["tdr"].values).max() < 0.1
+    np.testing.assert_allclose(
+        truncated["main_frequency"].values, periodic["main_frequency"].values, rtol=5e-3
+    )
+    np.testing.assert_array_equal(
+        truncated["support_stiffness"].values, periodic["support_stiffness"].values
+    )
+
+
+FIT_TRUTH = """
+[track]
+rail = "60E1"
+pad = { model = "zener", static_stiffness = "120 MN/m", stiffness_ratio = 3, relaxation_time = "100 us", order = 0.5 }
+sleeper = "B70-beam"
+bay = "600 mm"
+[track.ballast]
+model = "table"
+frequency = [5, 100, 1000, 10000]
+storage_stiffness = ["100 MN/m", "110 MN/m", "130 MN/m", "150 MN/m"]
+loss_factor = [0.8, 0.9, 1.0, 1.0]
+"""  # noqa: E501
+
+
+def test_fit_a_zener_pads_static_stiffness_by_its_path(tmp_path: Path) -> None:
+    """``trackdecay fit`` on a Zener pad / table ballast / beam sleeper track: the decay
+    rates ``en15461 --model`` makes for k0 = 120 MN/m, fitted from 70 MN/m by the path
+    ``pad.static_stiffness`` with bounds in MN/m, give 120 MN/m within 2 %; the fitted
+    study file holds the same kinds of components."""
+    (tmp_path / "truth.toml").write_text(FIT_TRUTH, "utf-8")
+    measured = tmp_path / "tdr.csv"
+    config_args = ["--config", str(tmp_path / "truth.toml"), "-o", str(measured)]
+    assert main(["en15461", "--model", *config_args]) == 0
+    start = FIT_TRUTH.replace('"120 MN/m"', '"70 MN/m"') + (
+        '[fit]\nfree = ["pad.static_stiffness"]\n'
+        '[fit.bounds]\n"pad.static_stiffness" = ["30 MN/m", "400 MN/m"]\n'
+    )
+    (tmp_path / "start.toml").write_text(start, "utf-8")
+    out = tmp_path / "out"
+    args = ["fit", str(tmp_path / "start.toml"), "--tdr", str(measured), "-o", str(out)]
+    assert main([*args, "--quick", "--seed", "3"]) == 0
+    rows = (out / "parameters.csv").read_text("utf-8").splitlines()  # value to 9 digits
+    name, value, unit = rows[1].split(",")[:3]
+    assert (name, unit) == ("pad.static_stiffness", "N/m")
+    assert float(value) == pytest.approx(120e6, rel=0.02)
+    fitted = config.load(out / "fit.toml").single_track()
+    assert isinstance(fitted.support.pad, td.FractionalZener)
+    assert fitted.support.pad.static_stiffness == pytest.approx(float(value), rel=1e-8)
+    assert isinstance(fitted.support.sleeper, td.BeamSleeper)
+    assert isinstance(fitted.support.ballast, td.StiffnessTable)

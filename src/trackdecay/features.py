@@ -7,7 +7,10 @@ Main frequencies are read off the point receptance at mid-span and above a sleep
   position (the sleeper acting as a dynamic absorber);
 * high resonance - the second dominant peak (the rail bouncing on the pads);
 * pinned-pinned - the most prominent mid-span peak above the high resonance (bending
-  wavelength = two bays; a dip above the sleeper).
+  wavelength = two bays; a dip above the sleeper) that is not also a peak above the sleeper
+  (a mode of the supports, e.g. a flexible sleeper's bending mode, peaks at both positions;
+  the pinned-pinned mode has its nodes at the supports), near the simply supported span's
+  frequency when it is given.
 
 :func:`main_frequencies` applies these rules to light-damping curves, where the extrema are
 sharp; :func:`damped_extrema` then looks for the corresponding extremum of the damped curve
@@ -121,11 +124,20 @@ class MainFrequencies:
         return np.array([getattr(self, name) for name in FEATURES], dtype=np.float64)
 
 
+#: A mid-span peak with an above-sleeper peak within this relative distance is a mode of the
+#: supports, not the pinned-pinned one [-] (both peaks of a sleeper mode lie within 0.3 %).
+SUPPORT_MODE_TOLERANCE = 0.005
+#: With the simply supported span's frequency f_ss given, the pinned-pinned peak is sought
+#: within f_ss / PINNED_WINDOW ... f_ss * PINNED_WINDOW.
+PINNED_WINDOW = 1.25
+
+
 def main_frequencies(
     frequency: ArrayLike,
     midspan: ArrayLike,
     above_sleeper: ArrayLike,
     prominence_db: float = LIGHT_PROMINENCE_DB,
+    span_frequency: float | None = None,
 ) -> MainFrequencies:
     """Main frequencies from light-damping point receptances (model.md §9).
 
@@ -137,6 +149,10 @@ def main_frequencies(
         Point receptance at mid-span and above a sleeper [m/N] (complex or magnitude).
     prominence_db : float
         Smallest prominence of an extremum [dB].
+    span_frequency : float, optional
+        The simply supported span's frequency [Hz] (:func:`simply_supported_frequency` of
+        the rail over one bay): the pinned-pinned peak is sought within a factor
+        :data:`PINNED_WINDOW` of it (a flexible sleeper's modes can be more prominent).
 
     Returns
     -------
@@ -153,8 +169,19 @@ def main_frequencies(
     # both and is the most prominent peak there.
     order = np.argsort(lp)[::-1]
     low, high = sorted(fp[order[:2]])
-    above_high = fp > high
-    pinned = float(fp[above_high][np.argmax(pp[above_high])]) if above_high.any() else nan
+    candidate = fp > high
+    if span_frequency is not None and np.isfinite(span_frequency):
+        near = (fp > span_frequency / PINNED_WINDOW) & (fp < span_frequency * PINNED_WINDOW)
+        if (candidate & near).any():
+            candidate &= near
+    fa, _, _ = _extrema(f, above, prominence_db, "max")
+    support_mode = np.array(
+        [fa.size > 0 and np.min(np.abs(fa - x)) <= SUPPORT_MODE_TOLERANCE * x for x in fp],
+        dtype=bool,
+    )
+    if (candidate & ~support_mode).any():
+        candidate &= ~support_mode
+    pinned = float(fp[candidate][np.argmax(pp[candidate])]) if candidate.any() else nan
 
     def deepest(level: FloatArray) -> float:
         fd, ld, _ = _extrema(f, level, prominence_db, "min")

@@ -358,7 +358,10 @@ def _main_frequencies(run: StudyRun) -> None:
         midspan, above_sleeper = (
             _light_receptance(track, frequency, pos, method) for pos in NAMED_POSITIONS
         )
-        light_of[track] = features.main_frequencies(frequency, midspan, above_sleeper)
+        span = features.simply_supported_frequency(track.rail.properties, track.sleeper_bay)
+        light_of[track] = features.main_frequencies(
+            frequency, midspan, above_sleeper, span_frequency=span
+        )
         run.bar.step("main frequencies")
     main = np.array([light_of[run.bare[k]].as_array() for k in run.keys])
     run.add_per_scenario(
