@@ -735,3 +735,17 @@ def test_fit_a_zener_pads_static_stiffness_by_its_path(tmp_path: Path) -> None:
     assert fitted.support.pad.static_stiffness == pytest.approx(float(value), rel=1e-8)
     assert isinstance(fitted.support.sleeper, td.BeamSleeper)
     assert isinstance(fitted.support.ballast, td.StiffnessTable)
+
+
+def test_the_readme_study_file_snippet_is_valid(tmp_path: Path) -> None:
+    """The README's component example parses (with a pad table beside it)."""
+    readme = (Path(__file__).parents[1] / "README.md").read_text("utf-8")
+    start = readme.index("In a study file every component")
+    block = readme[
+        readme.index("```toml", start) + len("```toml") : readme.index("```\n", start + 200)
+    ]
+    (tmp_path / "pad.csv").write_text(SHIPPED_TABLE.read_text("utf-8"), "utf-8")
+    track = config.loads(block, base=tmp_path).single_track()
+    assert track.rail == td.rail("60E1")
+    assert isinstance(track.support.pad, td.StiffnessTable)
+    assert track.support.sleeper == td.sleeper("B70-beam")
