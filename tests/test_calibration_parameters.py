@@ -114,7 +114,10 @@ def test_fields_of_any_component_class_are_fittable_without_changes() -> None:
     np.testing.assert_allclose(
         td.receptance(new, f).values, td.receptance(stiff, f).values, rtol=1e-12
     )
-    assert parameters.unit_of(resolve("pad.relaxation_time", track)).symbol == ""  # plain SI
+    # units of every component field from the study files' one table (config.FIELD_KINDS)
+    assert parameters.unit_of(resolve("pad.relaxation_time", track)).symbol == "s"
+    assert parameters.unit_of(resolve("pad.static_stiffness", track)).symbol == "N/m"
+    assert parameters.unit_of(resolve("pad.order", track)).symbol == ""
 
 
 def test_units_come_from_the_field_name() -> None:

@@ -24,7 +24,7 @@ from trackdecay.presets import HALF_SLEEPER, RAIL_49, RAIL_DAMPER, SOFT_PAD, TAM
         (lambda: Ballast(math.nan, 0.6), r"Ballast.stiffness must be a finite number > 0"),
         (lambda: Sleeper(0.0), r"Sleeper.mass must be a finite number > 0, got 0.0"),
         (lambda: Sleeper(math.inf), r"Sleeper.mass must be a finite number > 0, got inf"),
-        (lambda: DamperStage(1.0, "stiff"), r"DamperStage.stiffness must be a number"),
+        (lambda: DamperStage(1.0, "stiff"), r"DamperStage.stiffness = 'stiff' is not a quantity"),
         (lambda: Damper(()), r"Damper.stages must hold at least one"),
         (
             lambda: dataclasses.replace(RAIL_49, shear_coefficient=1.5),

@@ -661,14 +661,15 @@ EVERY_OUTPUT = (
 
 
 def test_periodic_run_of_the_new_components_has_every_output(tmp_path: Path) -> None:
-    """Every output of the exact periodic solver, finite, and the report's figure."""
+    """Every output of the exact periodic solver, finite (the report: see
+    test_support_stiffness_output_figure_and_parameters)."""
     from trackdecay.io import load_dataset
 
-    run = _run(tmp_path, "periodic", report=True)
+    run = _run(tmp_path, "periodic", report=False)
     ds = load_dataset(run / "results.nc")
     for name in EVERY_OUTPUT:
         assert np.isfinite(np.abs(ds[name].values)).any(), name
-    assert (run / "report" / "figures" / "support_stiffness.png").is_file()
+    assert (run / "csv" / "support_stiffness.csv").is_file()
     span = features.simply_supported_frequency(td.rail("60E1").properties, 0.6)
     pinned = ds["main_frequency"].sel(feature="pinned_pinned").values
     assert pinned == pytest.approx(np.full(pinned.shape, span), rel=3e-3)  # not a sleeper mode

@@ -4,9 +4,9 @@ A file has two tables, both optional::
 
     [track]                       # missing parts default to the reference study's
     name = "my track"
-    rail = "49kg"                 # a preset name, or a table of fields
+    rail = "60E1"                 # a preset name ("49kg", the EN 13674-1 library), or a table
     pad = { preset = "soft", stiffness = "80 MN/m" }   # a preset partly overridden
-    sleeper = { mass = "131 kg" }
+    sleeper = "B70-beam"          # or { mass = "131 kg" }, { model = "beam", ... }
     ballast = ["tamped", "settled"]                     # a list: a grid axis
     bay = "600 mm"                                      # or "short" / "long"
     damper = "none"               # or "reference", or a table (stages, positions)
@@ -31,7 +31,10 @@ One module per part of a file:
 
 - :mod:`~trackdecay.config.quantities`: numbers with units, and the checks of keys, tables,
   strings and integers;
-- :mod:`~trackdecay.config.tracks`: the ``[track]`` table, its components and presets;
+- :mod:`~trackdecay.config.components`: the rail, pad, sleeper and ballast of ``[track]``,
+  by name or table (every model of :mod:`trackdecay.components`, table files relative to
+  the study file);
+- :mod:`~trackdecay.config.tracks`: the ``[track]`` table (bay, damper, defaults);
 - :mod:`~trackdecay.config.grid`: grid axes and the scenarios they span;
 - :mod:`~trackdecay.config.settings`: the ``[study]`` table, built directly into a
   :class:`~trackdecay.study.StudySettings`;
