@@ -501,16 +501,16 @@ def test_parameters_table_names_each_model() -> None:
             (_stepped(), "sleeper Young's modulus E (centre piece)"),
             (_receptance_sleeper(), "half-sleeper apparent mass at the first row"),
         ):
-            from trackdecay.study.engine import _track_record
+            from trackdecay.study.engine import track_record
 
-            q = page.track_quantities(_track_record(_track(pad, sleeper, TAMPED_BALLAST)))
+            q = page.track_quantities(track_record(_track(pad, sleeper, TAMPED_BALLAST)))
             assert row in q
             assert srow in q
     q = page.track_quantities(
-        _track_record(_track(SOFT_PAD, HALF_SLEEPER, TAMPED_BALLAST, RAILS["rho S"]))
+        track_record(_track(SOFT_PAD, HALF_SLEEPER, TAMPED_BALLAST, RAILS["rho S"]))
     )
     assert q["rail mass per length m = ρS"] == "60.21 kg/m"
-    q = page.track_quantities(_track_record(_track(SOFT_PAD, HALF_SLEEPER, TAMPED_BALLAST)))
+    q = page.track_quantities(track_record(_track(SOFT_PAD, HALF_SLEEPER, TAMPED_BALLAST)))
     assert q["rail mass per length m (translational)"] == "60.21 kg/m"
     assert q["half-sleeper mass M_t"] == "131 kg"
 
@@ -750,3 +750,31 @@ def test_the_readme_study_file_snippet_is_valid(tmp_path: Path) -> None:
     assert track.rail == td.rail("60E1")
     assert isinstance(track.support.pad, td.StiffnessTable)
     assert track.support.sleeper == td.sleeper("B70-beam")
+
+
+def test_run_folder_keeps_long_labels_and_receptance_sleepers(tmp_path: Path) -> None:
+    """``trackdecay run`` of a grid whose labels differ in length, on a tabulated sleeper
+    (complex numbers in the track records), twice: the second run is read from the cache,
+    and results.nc keeps every label whole (a cached "soft" once cut "cnossos-medium" to
+    "cnos")."""
+    from trackdecay.io import load_dataset
+
+    seat = _receptance_sleeper()
+    rows = "".join(
+        f"{f!r},{r.real!r},{r.imag!r}\n"
+        for f, r in zip(seat.frequency, seat.receptance, strict=True)
+    )
+    (tmp_path / "seat.csv").write_text("frequency_hz,real,imag\n" + rows, "utf-8")
+    (tmp_path / "s.toml").write_text(
+        '[track]\npad = ["soft", "cnossos-medium"]\nsleeper = { receptance = "seat.csv" }\n'
+        '[study]\noutputs = ["receptance"]\npositions = ["midspan"]\n'
+        'frequency = { min = "20 Hz", max = "1 kHz", step = "20 Hz" }\n',
+        "utf-8",
+    )
+    study = config.load(tmp_path / "s.toml")
+    runner.run_study(study, tmp_path / "run", progress=False, report=False)
+    (tmp_path / "run" / "results.nc").unlink()  # rebuilt from the cache alone
+    result = runner.run_study(study, tmp_path / "run", progress=False, report=False)
+    assert result.reused == 2
+    saved = load_dataset(tmp_path / "run" / "results.nc")
+    assert list(saved["pad"].values) == ["soft", "cnossos-medium"]

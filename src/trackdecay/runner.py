@@ -39,6 +39,7 @@ from trackdecay.io import atomic_open, atomic_write, load_dataset, save_dataset,
 from trackdecay.model import Track
 from trackdecay.progress import Progress, ProgressBar
 from trackdecay.study import PAPER_DIMS, REGISTRY, ScenarioGrid, StudySettings
+from trackdecay.study.engine import track_record
 
 #: Name of the file that marks a folder written by ``trackdecay run``.
 MANIFEST = "trackdecay-run.json"
@@ -206,9 +207,9 @@ def combine(
                 solvers.append(s)
     # every scenario of the grid, also when only shared outputs were computed
     _, coords = study.dataset_dims()
-    tracks = {sc.track.name or sc.label: dataclasses.asdict(sc.track) for sc in study.scenarios}
+    tracks = {sc.track.name or sc.label: track_record(sc.track) for sc in study.scenarios}
     scenarios = [
-        {"coords": dict(zip(dims, c, strict=True)), "track": dataclasses.asdict(sc.track)}
+        {"coords": dict(zip(dims, c, strict=True)), "track": track_record(sc.track)}
         for sc, c in zip(study.scenarios, coords, strict=True)
     ]
     for j, d in enumerate(dims):

@@ -85,6 +85,11 @@ def save_dataset(ds: xr.Dataset, path: str | os.PathLike[str]) -> None:
     for coord in [str(c) for c in out.coords]:
         if out[coord].dtype.kind == "i" and out[coord].dtype.itemsize > 4:
             out[coord] = out[coord].astype("int32")
+    for name in [str(v) for v in out.variables]:
+        if out[name].dtype.kind in "US":
+            # a string width read from another file (a cached scenario's '<U4' for "soft")
+            # would cut longer labels ("cnossos-medium" -> "cnos")
+            out[name].encoding.pop("dtype", None)
     out.to_netcdf(path, engine="h5netcdf")
 
 

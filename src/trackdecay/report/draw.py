@@ -45,6 +45,18 @@ def _require(ds: xr.Dataset, variables: Sequence[str], dims: Sequence[str] = ())
     missing = [v for v in variables if v not in ds] + [d for d in dims if d not in ds.dims]
     if missing:
         raise NotApplicable(f"needs {', '.join(missing)}")
+    extra = _extra_grid_dims(ds, variables)
+    if set(PAPER_DIMS) <= set(dims) and extra:
+        # the paper's panels hold its four dims; a grid over more (a rail, a sleeper
+        # parameter) is drawn by the generic figures
+        raise NotApplicable(f"the grid also varies {', '.join(extra)}")
+
+
+def _extra_grid_dims(ds: xr.Dataset, variables: Sequence[str]) -> list[str]:
+    """Grid dims of the ``variables`` beyond the paper's (pad, ballast, bay, dampers)."""
+    axes = ("position", "frequency", "band", *PAPER_DIMS)
+    dims = [str(d) for v in variables for d in ds[v].dims if d not in axes]
+    return list(dict.fromkeys(dims))
 
 
 def _plt() -> Any:
@@ -656,7 +668,7 @@ def _scenario_labels(da: xr.DataArray, skip: Sequence[str]) -> list[tuple[dict, 
 def _generic(var: str, tdr: bool) -> Callable[[xr.Dataset], tuple[Any, pd.DataFrame]]:
     def draw(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
         _require(ds, [var], ["position"])
-        if all(d in ds.dims for d in PAPER_DIMS):
+        if all(d in ds.dims for d in PAPER_DIMS) and not _extra_grid_dims(ds, [var]):
             raise NotApplicable("the paper's figures cover this grid")
         positions = ds["position"].values
         fig, axes = _grid(1, len(positions), height=4.4)
@@ -701,9 +713,20 @@ def _distinct_supports(da: xr.DataArray) -> list[tuple[str, xr.DataArray]]:
     varying = [d for d in (kept[0][0] if kept else {}) if len({str(s[d]) for s, _ in kept}) > 1]
     out = []
     for sel, curves in kept:
-        label = ", ".join(_dim_label(da, str(d), sel[d]) for d in varying)
+        label = ", ".join(_coordinate_text(str(d), sel[d]) for d in varying)
         out.append((label or "every scenario", curves))
     return out
+
+
+def _coordinate_text(dim: str, value: Any) -> str:
+    """A grid coordinate as the study file names it (``pad zener``, ``bay 0.6 m``,
+    ``sleeper.youngs_modulus = 3e+10``): the pad's label, not its nominal stiffness, since
+    the figure shows the stiffness itself."""
+    if dim == "bay":
+        return f"bay {float(value):g} m"
+    if isinstance(value, (float, np.floating)):
+        return f"{dim} = {float(value):g}"
+    return f"{dim} {value}"
 
 
 def _support_stiffness(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
@@ -745,8 +768,9 @@ def _support_stiffness(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
     axes[1, 1].set_ylim(-5, 185)
     axes[1, 1].set_yticks([0, 45, 90, 135, 180])
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    if len(labels) > 1 or labels != ["every scenario"]:
-        fig.legend(handles, labels, loc="outside lower center", ncols=3, fontsize="small")
+    if labels != ["every scenario"]:
+        ncols = 1 if max(map(len, labels)) > 60 else 2 if max(map(len, labels)) > 30 else 3
+        fig.legend(handles, labels, loc="outside lower center", ncols=ncols, fontsize="small")
     frame = _tidy(da.real, "real_n_per_m")
     values = da.values.ravel()
     frame["imag_n_per_m"] = values.imag

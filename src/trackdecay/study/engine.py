@@ -22,7 +22,7 @@ from trackdecay.study.grid import ScenarioGrid
 from trackdecay.study.outputs import SNAPSHOT_RAIL_LOSS, StudyRun, selected
 from trackdecay.study.settings import StudySettings
 
-__all__ = ["compute_study", "study_attrs", "study_choices"]
+__all__ = ["compute_study", "study_attrs", "study_choices", "track_record"]
 
 
 def compute_study(
@@ -82,13 +82,13 @@ def study_attrs(run: StudyRun, title: str) -> dict[str, Any]:
         "grid_dims": json.dumps(list(grid.dims)),
         "trackdecay_version": __version__,
         "tracks": json.dumps(
-            {grid.tracks[k].name or str(k): _track_record(grid.tracks[k]) for k in keys}
+            {grid.tracks[k].name or str(k): track_record(grid.tracks[k]) for k in keys}
         ),
         "scenarios": json.dumps(
             [
                 {
                     "coords": dict(zip(grid.dims, k, strict=True)),
-                    "track": _track_record(grid.tracks[k]),
+                    "track": track_record(grid.tracks[k]),
                 }
                 for k in keys
             ]
@@ -102,7 +102,7 @@ def study_attrs(run: StudyRun, title: str) -> dict[str, Any]:
     return attrs
 
 
-def _track_record(track: Track) -> dict[str, Any]:
+def track_record(track: Track) -> dict[str, Any]:
     """The track's fields as plain JSON data (a complex receptance as ``[real, imag]``)."""
     return _plain(dataclasses.asdict(track))
 
