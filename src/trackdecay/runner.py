@@ -67,6 +67,7 @@ from trackdecay.model import Track
 from trackdecay.progress import Progress, ProgressBar
 from trackdecay.scaleout import Executor, SerialExecutor, Workers, executor
 from trackdecay.study import PAPER_DIMS, REGISTRY, ScenarioGrid, StudySettings, resources
+from trackdecay.study.engine import track_record
 from trackdecay.study.statistics import add_statistics
 
 #: Name of the file that marks a folder written by ``trackdecay run``.
@@ -281,9 +282,9 @@ def combine(
                 solvers.append(s)
     # every scenario of the grid, also when only shared outputs were computed
     _, coords = study.dataset_dims()
-    tracks = {sc.track.name or sc.label: dataclasses.asdict(sc.track) for sc in study.scenarios}
+    tracks = {sc.track.name or sc.label: track_record(sc.track) for sc in study.scenarios}
     scenarios = [
-        {"coords": dict(zip(dims, c, strict=True)), "track": dataclasses.asdict(sc.track)}
+        {"coords": dict(zip(dims, c, strict=True)), "track": track_record(sc.track)}
         for sc, c in zip(study.scenarios, coords, strict=True)
     ]
     for j, d in enumerate(dims):

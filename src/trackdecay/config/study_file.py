@@ -13,9 +13,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from trackdecay.config.grid import Axis, Scenario, build_grid, dataset_dims, lookup, substitute
+from trackdecay.config.components import check_coverage
+from trackdecay.config.grid import (
+    MISSING,
+    Axis,
+    Scenario,
+    build_grid,
+    dataset_dims,
+    lookup,
+    substitute,
+)
 from trackdecay.config.quantities import as_table, check_keys
-from trackdecay.config.settings import STUDY_KEYS, parse_study, study_to_table
+from trackdecay.config.settings import STUDY_KEYS, evaluated_spans, parse_study, study_to_table
 from trackdecay.config.tracks import TRACK_KEYS
 from trackdecay.errors import UserError
 from trackdecay.model import Track
@@ -78,7 +87,7 @@ class Study:
         return self.scenarios[0].track
 
 
-def parse(data: Mapping[str, Any], source: str = "") -> Study:
+def parse(data: Mapping[str, Any], source: str = "", base: str | Path | None = None) -> Study:
     """Validate a configuration mapping (what ``tomllib`` returns) and build the study.
 
     Parameters
@@ -87,6 +96,9 @@ def parse(data: Mapping[str, Any], source: str = "") -> Study:
         ``{"track": {...}, "study": {...}}``, both optional.
     source : str
         File name put in front of every message.
+    base : path, optional
+        The folder that table files (``pad = { table = "pad.csv" }``) are relative to;
+        default: the folder of ``source`` when it names a file, else the working directory.
 
     Returns
     -------
@@ -98,8 +110,10 @@ def parse(data: Mapping[str, Any], source: str = "") -> Study:
         For anything the file gets wrong, naming the field, its value and what is accepted.
     """
     prefix = f"{source}: " if source else ""
+    if base is None and source and Path(source).is_file():
+        base = Path(source).parent
     try:
-        return _parse(data)
+        return _parse(data, None if base is None else Path(base))
     except UserError as exc:  # one line, whatever the input held
         message = str(exc).replace("\r", "\\r").replace("\n", "\\n")
         raise UserError(f"{prefix}{message}") from None
@@ -127,7 +141,7 @@ def _printable(value: object, where: str) -> None:
             _printable(item, f"{where}[{j}]")
 
 
-def _parse(data: Mapping[str, Any]) -> Study:
+def _parse(data: Mapping[str, Any], base: Path | None) -> Study:
     data = as_table(data, "the configuration", "a table")
     _printable(data, "")
     check_keys(data, ["track", "study", "design"], "")  # [design]: trackdecay design
@@ -135,14 +149,22 @@ def _parse(data: Mapping[str, Any]) -> Study:
     study_table = as_table(data.get("study", {}), "study", "a table ([study])")
     check_keys(track_table, TRACK_KEYS, "track")
     check_keys(study_table, STUDY_KEYS, "study")
-    axes, scenarios = build_grid(track_table)
+    axes, scenarios = build_grid(track_table, base)
     name, settings = parse_study(study_table, scenarios)
+    spans = evaluated_spans(settings)
+    for scenario in scenarios:  # a table that does not cover what the study evaluates
+        support = scenario.track.support
+        parts = {"track.pad": support.pad, "track.sleeper": support.sleeper}
+        parts["track.ballast"] = support.ballast
+        for low, high, needed_by in spans:
+            check_coverage(parts, low, high, needed_by)
     return Study(name, dict(track_table), axes, scenarios, settings)
 
 
-def loads(text: str, source: str = "<string>") -> Study:
-    """Parse TOML text; malformed TOML is reported with its line and column. A leading UTF-8
-    byte-order mark (as some editors write) is skipped."""
+def loads(text: str, source: str = "<string>", base: str | Path | None = None) -> Study:
+    """Parse TOML text; malformed TOML is reported with its line and column. ``base``: the
+    folder table files are relative to (see :func:`parse`). A leading UTF-8 byte-order mark
+    (as some editors write) is skipped."""
     text = text.removeprefix(BOM)
     try:
         data = tomllib.loads(text)
@@ -150,7 +172,7 @@ def loads(text: str, source: str = "<string>") -> Study:
         raise UserError(f"{source}: malformed TOML: {exc}") from None
     except RecursionError:
         raise UserError(f"{source}: malformed TOML: nested too deeply") from None
-    return parse(data, source)
+    return parse(data, source, base)
 
 
 def load(path: str | Path) -> Study:
@@ -168,7 +190,7 @@ def load(path: str | Path) -> Study:
         text = raw.decode("utf-8-sig")  # a byte-order mark is skipped
     except UnicodeDecodeError as exc:
         raise UserError(f"{p}: not UTF-8 text (byte {exc.start}); TOML files are UTF-8") from None
-    return loads(text, str(p))
+    return loads(text, str(p), p.parent)
 
 
 def load_track(path: str | Path) -> Track:
@@ -186,9 +208,12 @@ def study_to_config(study: Study) -> dict[str, Any]:
     track: Any = dict(study.scenarios[0].resolved)
     for axis in study.axes:
         entries = []
+        path = axis.path
+        if lookup(study.scenarios[0].resolved, path) is MISSING:
+            path = path[:1]  # a way of writing a component: the list of its resolved tables
         for j, label in enumerate(axis.labels):
             index = [dict(s.coords)[axis.name] == label for s in study.scenarios].index(True)
-            entry = lookup(study.scenarios[index].resolved, axis.path)
+            entry = lookup(study.scenarios[index].resolved, path)
             if isinstance(entry, Mapping):
                 entry = {**entry, "label": str(label)}
             elif isinstance(entry, list) and entry and isinstance(entry[0], Mapping):
@@ -196,7 +221,7 @@ def study_to_config(study: Study) -> dict[str, Any]:
             elif isinstance(label, str) and not isinstance(entry, list):
                 entry = axis.values[j] if isinstance(axis.values[j], str) else label
             entries.append(entry)
-        track = substitute(track, axis.path, entries)
+        track = substitute(track, path, entries)
     study_out = study_to_table(study.name, study.settings)
     return {"track": track, "study": study_out}
 

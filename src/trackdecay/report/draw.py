@@ -45,6 +45,18 @@ def _require(ds: xr.Dataset, variables: Sequence[str], dims: Sequence[str] = ())
     missing = [v for v in variables if v not in ds] + [d for d in dims if d not in ds.dims]
     if missing:
         raise NotApplicable(f"needs {', '.join(missing)}")
+    extra = _extra_grid_dims(ds, variables)
+    if set(PAPER_DIMS) <= set(dims) and extra:
+        # the paper's panels hold its four dims; a grid over more (a rail, a sleeper
+        # parameter) is drawn by the generic figures
+        raise NotApplicable(f"the grid also varies {', '.join(extra)}")
+
+
+def _extra_grid_dims(ds: xr.Dataset, variables: Sequence[str]) -> list[str]:
+    """Grid dims of the ``variables`` beyond the paper's (pad, ballast, bay, dampers)."""
+    axes = ("position", "frequency", "band", *PAPER_DIMS)
+    dims = [str(d) for v in variables for d in ds[v].dims if d not in axes]
+    return list(dict.fromkeys(dims))
 
 
 def _plt() -> Any:
@@ -656,7 +668,7 @@ def _scenario_labels(da: xr.DataArray, skip: Sequence[str]) -> list[tuple[dict, 
 def _generic(var: str, tdr: bool) -> Callable[[xr.Dataset], tuple[Any, pd.DataFrame]]:
     def draw(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
         _require(ds, [var], ["position"])
-        if all(d in ds.dims for d in PAPER_DIMS):
+        if all(d in ds.dims for d in PAPER_DIMS) and not _extra_grid_dims(ds, [var]):
             raise NotApplicable("the paper's figures cover this grid")
         positions = ds["position"].values
         fig, axes = _grid(1, len(positions), height=4.4)
@@ -754,3 +766,85 @@ def _random_bands(tdr: bool) -> Callable[[xr.Dataset], tuple[Any, pd.DataFrame]]
         return fig, pd.concat(frames, ignore_index=True)
 
     return draw
+
+
+# -- dynamic stiffness of the supports (components.md §2; not in the paper) -----------------
+
+
+def _distinct_supports(da: xr.DataArray) -> list[tuple[str, xr.DataArray]]:
+    """One ``(label, curves)`` per distinct support of ``da`` (dims ``support_part``,
+    ``frequency`` and the grid's), labelled by the grid coordinates that tell them apart."""
+    kept: list[tuple[dict, xr.DataArray]] = []
+    for sel, _ in _scenario_labels(da, ("support_part", "frequency")):
+        curves = da.sel(**sel)
+        if not any(np.array_equal(curves.values, other.values) for _, other in kept):
+            kept.append((sel, curves))
+    varying = [d for d in (kept[0][0] if kept else {}) if len({str(s[d]) for s, _ in kept}) > 1]
+    out = []
+    for sel, curves in kept:
+        label = ", ".join(_coordinate_text(str(d), sel[d]) for d in varying)
+        out.append((label or "every scenario", curves))
+    return out
+
+
+def _coordinate_text(dim: str, value: Any) -> str:
+    """A grid coordinate as the study file names it (``pad zener``, ``bay 0.6 m``,
+    ``sleeper.youngs_modulus = 3e+10``): the pad's label, not its nominal stiffness, since
+    the figure shows the stiffness itself."""
+    if dim == "bay":
+        return f"bay {float(value):g} m"
+    if isinstance(value, (float, np.floating)):
+        return f"{dim} = {float(value):g}"
+    return f"{dim} {value}"
+
+
+def _support_stiffness(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+    _require(ds, ["support_stiffness"])
+    da = ds["support_stiffness"]
+    frequency = ds["frequency"].values
+    fig, axes = _grid(2, 2, height=3.3)
+    for k, (label, curves) in enumerate(_distinct_supports(da)):
+        colour = COLOURS[k % len(COLOURS)]
+        style = LINESTYLES[(k // len(COLOURS)) % len(LINESTYLES)]
+        pad = curves.sel(support_part="pad").values
+        seat = curves.sel(support_part="sleeper_on_ballast").values
+        total = curves.sel(support_part="support").values
+        axes[0, 0].loglog(frequency, np.abs(pad) / 1e6, color=colour, ls=style, label=label)
+        axes[1, 0].semilogx(frequency, pad.imag / pad.real, color=colour, ls=style, label=label)
+        axes[0, 1].loglog(frequency, np.abs(total) / 1e6, color=colour, ls=style, label=label)
+        axes[0, 1].loglog(frequency, np.abs(seat) / 1e6, color=colour, ls=":", lw=1.0)
+        axes[1, 1].semilogx(frequency, np.degrees(np.angle(total)), color=colour, ls=style)
+        axes[1, 1].semilogx(frequency, np.degrees(np.angle(seat)), color=colour, ls=":", lw=1.0)
+    titles = (
+        ((0, 0), "rail pad: |k_p|", "|K| [MN/m]"),
+        ((1, 0), "rail pad: loss factor", "η = Im K / Re K [-]"),
+        ((0, 1), "support |k_t| (solid), sleeper on ballast |K_s| (dotted)", "|K| [MN/m]"),
+        ((1, 1), "support (solid), sleeper on ballast (dotted): phase", "arg K [deg]"),
+    )
+    for n, ((i, j), title, ylabel) in enumerate(titles):
+        ax = axes[i, j]
+        _panel_title(ax, n, title)
+        ax.set_xlabel("Frequency [Hz]")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, which="major", alpha=0.35)
+        ax.set_xlim(frequency[0], frequency[-1])
+    from matplotlib.ticker import FuncFormatter
+
+    for ax in axes[0]:  # plain numbers on the log stiffness axes
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
+    axes[1, 0].set_ylim(bottom=0)
+    axes[1, 1].set_ylim(-5, 185)
+    axes[1, 1].set_yticks([0, 45, 90, 135, 180])
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    if labels != ["every scenario"]:
+        ncols = 1 if max(map(len, labels)) > 60 else 2 if max(map(len, labels)) > 30 else 3
+        fig.legend(handles, labels, loc="outside lower center", ncols=ncols, fontsize="small")
+    frame = _tidy(da.real, "real_n_per_m")
+    values = da.values.ravel()
+    frame["imag_n_per_m"] = values.imag
+    frame["magnitude_n_per_m"] = np.abs(values)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        frame["loss_factor"] = values.imag / values.real
+    frame["phase_deg"] = np.degrees(np.angle(values))
+    return fig, frame

@@ -24,7 +24,7 @@ from trackdecay.study.statistics import add_statistics
 if TYPE_CHECKING:
     import xarray as xr
 
-__all__ = ["compute_study", "study_attrs", "study_choices"]
+__all__ = ["compute_study", "study_attrs", "study_choices", "track_record"]
 
 
 def compute_study(
@@ -89,13 +89,13 @@ def study_attrs(run: StudyRun, title: str) -> dict[str, Any]:
         "grid_dims": json.dumps(list(grid.dims)),
         "trackdecay_version": __version__,
         "tracks": json.dumps(
-            {grid.tracks[k].name or str(k): _track_record(grid.tracks[k]) for k in keys}
+            {grid.tracks[k].name or str(k): track_record(grid.tracks[k]) for k in keys}
         ),
         "scenarios": json.dumps(
             [
                 {
                     "coords": dict(zip(grid.dims, k, strict=True)),
-                    "track": _track_record(grid.tracks[k]),
+                    "track": track_record(grid.tracks[k]),
                 }
                 for k in keys
             ]
@@ -109,8 +109,19 @@ def study_attrs(run: StudyRun, title: str) -> dict[str, Any]:
     return attrs
 
 
-def _track_record(track: Track) -> dict[str, Any]:
-    return dataclasses.asdict(track)
+def track_record(track: Track) -> dict[str, Any]:
+    """The track's fields as plain JSON data (a complex receptance as ``[real, imag]``)."""
+    return _plain(dataclasses.asdict(track))
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, complex):
+        return [value.real, value.imag]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
 
 
 def _describe_solvers(solvers: set[str]) -> str:

@@ -61,6 +61,7 @@ __all__ = [
     "LIGHT_DAMPING_SUPPORTS",
     "REGISTRY",
     "SNAPSHOT_RAIL_LOSS",
+    "SUPPORT_PARTS",
     "Output",
     "StudyRun",
     "decay_rates",
@@ -374,7 +375,10 @@ def _main_frequencies(run: StudyRun) -> None:
         midspan, above_sleeper = (
             _light_receptance(track, frequency, pos, method) for pos in NAMED_POSITIONS
         )
-        light_of[track] = features.main_frequencies(frequency, midspan, above_sleeper)
+        span = features.simply_supported_frequency(track.rail.properties, track.sleeper_bay)
+        light_of[track] = features.main_frequencies(
+            frequency, midspan, above_sleeper, span_frequency=span
+        )
         run.bar.step("main frequencies")
     main = np.array([light_of[run.bare[k]].as_array() for k in run.keys])
     run.add_per_scenario(
@@ -588,6 +592,37 @@ def _random(run: StudyRun) -> None:
         )
 
 
+#: The parts of a support whose dynamic stiffness ``support_stiffness`` holds: the pad, the
+#: sleeper on its ballast (rail-seat stiffness K_s) and the whole support in series (k_t).
+SUPPORT_PARTS = ("pad", "sleeper_on_ballast", "support")
+
+
+def _support_stiffness(run: StudyRun) -> None:
+    # model.md §3 / components.md §2: k_p(omega), K_s(omega) and k_t = k_p K_s / (k_p + K_s)
+    omega = 2 * np.pi * run.frequency
+    parts: dict[Track, NDArray[np.complex128]] = {}
+    for track in run.bare_tracks:
+        support = track.support
+        parts[track] = np.stack(
+            [
+                support.pad.dynamic_stiffness(omega),
+                support.seat_stiffness(omega),
+                support.dynamic_stiffness(omega),
+            ]
+        )
+    run.coords["support_part"] = list(SUPPORT_PARTS)
+    run.add_per_scenario(
+        "support_stiffness",
+        ("support_part", "frequency"),
+        np.array([parts[run.bare[k]] for k in run.keys]),
+        {
+            "units": "N/m",
+            "long_name": "dynamic stiffness of the pad, the sleeper on its ballast and the "
+            "whole support",
+        },
+    )
+
+
 #: Every output, in the order of :data:`~trackdecay.study.settings.OUTPUTS`.
 REGISTRY: dict[str, Output] = {
     o.name: o
@@ -604,6 +639,7 @@ REGISTRY: dict[str, Output] = {
         Output("propagation", _propagation),
         Output("waves", _waves, tasks=lambda run: 1, scenario=_first),
         Output("damper", _damper, scenario=_first_with_damper),
+        Output("support_stiffness", _support_stiffness),
         Output("random", _random, tasks=_realisations),
     )
 }

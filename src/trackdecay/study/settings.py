@@ -72,6 +72,7 @@ OUTPUTS = (
     "propagation",
     "waves",
     "damper",
+    "support_stiffness",
     "random",
 )
 #: What a study computes when it does not say: everything but the Monte Carlo study, which
