@@ -52,6 +52,7 @@ LOWER_LAYERS = (
     "standards.py",
     "supports.py",
     "timoshenko.py",
+    "transfer.py",
     "truncated.py",
     "units.py",
     "viscoelastic.py",

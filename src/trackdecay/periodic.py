@@ -115,7 +115,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from trackdecay import transfer
@@ -694,6 +693,8 @@ def _wave_eig_lapack(
     rail: RailProperties, cell: _WaveCell, rows: IntArray
 ) -> tuple[ComplexArray, ComplexArray]:
     """The pencil ``Q0 u = -lambda Q1 u`` by QZ (LAPACK), frequency by frequency."""
+    import scipy.linalg  # imported here: the command line starts faster
+
     eye = np.eye(2, dtype=np.complex128)
     lam = np.empty((rows.size, 4), dtype=np.complex128)
     vec = np.empty((rows.size, 4, 4), dtype=np.complex128)
