@@ -12,10 +12,14 @@ between order statistics (numpy's default).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import xarray as xr
 
 from trackdecay.study.settings import PERCENTILES
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["STATISTICS", "add_statistics"]
 
@@ -36,6 +40,8 @@ def add_statistics(ds: xr.Dataset) -> xr.Dataset:
         ``<name>_percentile`` has the dim ``percentile`` [%] first, then the variable's dims
         without ``sample``.
     """
+    import xarray as xr  # imported here: the command line starts faster
+
     out = ds.copy()
     for name, (what, units) in STATISTICS.items():
         if name not in ds.data_vars:
