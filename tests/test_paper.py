@@ -17,11 +17,16 @@ FIGURES = [f"fig{n:02d}" for n in range(2, 16)]
 HEADERS = {
     "tables/main_frequencies.csv": "bay_m,pad,ballast,low_resonance_hz,antiresonance_midspan_hz,"
     "antiresonance_above_sleeper_hz,high_resonance_hz,pinned_pinned_hz",
-    "tables/main_frequencies_damped.csv": "bay_m,pad,ballast,position,low_resonance_hz,"
-    "antiresonance_hz,high_resonance_hz,pinned_pinned_hz",
+    "tables/main_frequencies_damped.csv": "bay_m,pad,ballast,position,dampers,"
+    "low_resonance_hz,antiresonance_hz,high_resonance_hz,pinned_pinned_hz",
     "tables/tdr.csv": "bay_m,pad,ballast,position,dampers,band_hz,tdr_db_per_m",
     "tables/damper_effect.csv": "bay_m,pad,ballast,position,raised_from_hz,raised_to_hz,"
-    "bands_raised,max_increase_db_per_m,max_increase_band_hz,max_increase_ratio",
+    "bands_raised,max_increase_db_per_m,max_increase_band_hz,max_increase_ratio,"
+    "raise_criterion",
+    "tables/paper_main_frequencies.csv": "bay_m,pad,ballast,frequency,computed_hz,"
+    "computed_damped_hz,printed_hz,difference_hz,printed_source",
+    "tables/paper_pinned_pinned.csv": "bay_m,pad,computed_hz,simply_supported_span_hz,"
+    "printed_table_hz,difference_table_hz,printed_text_hz,difference_text_hz,note",
 }
 
 
@@ -46,8 +51,9 @@ def paper_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int, str]
 
 
 def test_paper_writes_every_promised_file(paper_run: tuple[Path, int, str]) -> None:
-    """Issue 4 item 4: tables with the promised headers, fig02-fig15 as PNG and SVG with the
-    data of each, Markdown tables, index.html / index.md; the old content is replaced."""
+    """Issue 4 item 4: tables with the promised headers, fig02-fig15 as PNG (SVG only on
+    request: issue 15 item 2) with the data of each, Markdown tables, index.html / index.md;
+    the old content is replaced."""
     out, status, stdout = paper_run
     assert status == 0
     assert not (out / "old.txt").exists()
@@ -55,10 +61,11 @@ def test_paper_writes_every_promised_file(paper_run: tuple[Path, int, str]) -> N
         with open(out / path, newline="") as handle:
             assert next(csv.reader(handle)) == header.split(","), path
     for name in FIGURES:
-        for suffix in ("figures/{}.png", "figures/{}.svg", "data/{}.csv"):
+        for suffix in ("figures/{}.png", "data/{}.csv"):
             file = out / suffix.format(name)
             assert file.is_file(), file
             assert file.stat().st_size > 100, file
+        assert not (out / f"figures/{name}.svg").exists()
     for name in ("main_frequencies", "main_frequencies_damped", "damper_effect", "tdr_wide"):
         assert (out / "tables" / f"{name}.md").read_text().startswith("| ")
     assert (out / "data" / "study.nc").stat().st_size > 1000

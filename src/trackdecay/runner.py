@@ -44,8 +44,8 @@ from trackdecay.study import PAPER_DIMS, REGISTRY, ScenarioGrid, StudySettings
 MANIFEST = "trackdecay-run.json"
 #: Sub-folder of the per-scenario cache.
 CACHE = "cache"
-#: Version of the cache layout; part of every key.
-CACHE_LAYOUT = 1
+#: Version of the cache layout; part of every key (2: damped extrema of the damped track).
+CACHE_LAYOUT = 2
 
 
 @dataclass(frozen=True)

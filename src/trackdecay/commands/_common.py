@@ -6,7 +6,7 @@ import argparse
 import math
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,6 +25,7 @@ from trackdecay.study.settings import (
 
 if TYPE_CHECKING:
     from trackdecay import config as config_module
+    from trackdecay.report.draw import PlotStyle
 
 
 #: Defaults of the preset flags; ``--config`` may not be combined with other values.
@@ -133,7 +134,12 @@ def add_output_options(
     )
     g.add_argument("--force", action="store_true", help="overwrite existing output files")
     if plot:
-        g.add_argument("--plot", default=None, help="also write a figure (PNG/SVG/PDF)")
+        g.add_argument(
+            "--plot",
+            default=None,
+            metavar="FILE",
+            help="also write a figure (PNG/SVG/PDF, from the suffix); needs matplotlib",
+        )
 
 
 def output_format(args: argparse.Namespace) -> str:
@@ -176,7 +182,57 @@ def check_outputs(args: argparse.Namespace) -> str:
             raise UserError(f"{flag} {name!r}: {str(parent)!r} is not a directory")
     if plot and output != "-" and Path(plot).resolve() == Path(output).resolve():
         raise UserError(f"--plot and -o name the same file {output!r}")
+    if plot:
+        require_matplotlib("--plot")
     return fmt
+
+
+def require_matplotlib(what: str) -> None:
+    """Refuse ``what`` (an option or a command) before any computation when matplotlib is
+    not installed."""
+    import importlib.util
+
+    if importlib.util.find_spec("matplotlib") is None:
+        raise UserError(
+            f"{what} draws a figure and needs matplotlib: pip install 'trackdecay[plot]' "
+            "(or drop the option)"
+        )
+
+
+def add_db_option(parser: Any) -> None:
+    """``--db``: receptance figures in dB re 1 m/N instead of m/N on a log axis."""
+    parser.add_argument(
+        "--db",
+        action="store_true",
+        help="draw receptances in dB re 1 m/N (linear axis) instead of m/N on a log axis",
+    )
+
+
+def add_figure_options(parser: argparse.ArgumentParser) -> None:
+    """``--formats`` and ``--db`` of the report's figures."""
+    g = parser.add_argument_group("figures")
+    g.add_argument(
+        "--formats",
+        default="png",
+        metavar="LIST",
+        help="figure files, comma separated: png, svg, pdf (default: png; a vector format "
+        "about doubles the drawing time)",
+    )
+    add_db_option(g)
+
+
+def figure_options(args: argparse.Namespace) -> tuple[tuple[str, ...], PlotStyle]:
+    """``(formats, PlotStyle)`` of :func:`add_figure_options`, checked before computing."""
+    from trackdecay.report import FIGURE_FORMATS, PlotStyle
+
+    formats = tuple(f.strip().lower().lstrip(".") for f in str(args.formats).split(",") if f)
+    unknown = [f for f in formats if f not in FIGURE_FORMATS]
+    if not formats or unknown:
+        raise UserError(
+            f"--formats {args.formats!r}: accepted: one or more of {', '.join(FIGURE_FORMATS)}, "
+            "comma separated (e.g. png,svg)"
+        )
+    return formats, PlotStyle(receptance_db=bool(getattr(args, "db", False)))
 
 
 def add_frequency_options(

@@ -8,15 +8,18 @@ into DIR (default paper-results/):
     tables/main_frequencies.csv          light-damping main frequencies (Tables 2, 3)
     tables/main_frequencies_damped.csv   extrema of the damped receptance curves
     tables/tdr.csv                       TDR of every scenario, bands 100-2000 Hz
-    tables/damper_effect.csv             where the dampers raise the TDR, largest increase
+    tables/damper_effect.csv             where the dampers raise the TDR (by at least
+                                         1 dB/m or 25 %), largest increase per bay
+    tables/paper_*.csv                   the paper's printed numbers beside ours
     tables/*.md                          the same as Markdown
-    figures/fig02.png ... fig15.png      the paper's figures, plus SVG
+    figures/fig02.png ... fig15.png      the paper's figures (--formats png,svg adds SVG)
     data/figNN.csv, data/study.nc        the data of every figure, the whole study
     index.html, index.md                 the report
 
 Example:
 
     trackdecay paper -o paper-results
+    trackdecay paper --formats png,svg --db -o paper-results --force
     trackdecay paper --quick -o /tmp/quick --force     # reduced grid (tests): not converged
 """
 
@@ -26,8 +29,10 @@ import argparse
 import importlib.util
 import sys
 import time
+from typing import Any
 
 from trackdecay import study
+from trackdecay.commands._common import add_figure_options, figure_options
 from trackdecay.errors import UserError
 
 NAME = "paper"
@@ -45,9 +50,7 @@ SLIPS = """\
 `T = 2π/ω` (t = jT/12, j = 0 … 6).
 - One figure caption gives `k_p = 150 MN/m` where Table 1, the tables and the other panels \
 use 300 MN/m; every stiff-pad result here uses 300 MN/m.
-- One table cell and the text disagree on a frequency; nothing is copied from the paper: \
-every main frequency is computed (light damping) and the damped-curve extrema are listed \
-beside it, so either reading can be checked against `tables/main_frequencies*.csv`.
+{pinned_pinned}
 - The paper's TDR sum is a left Riemann sum over one side of the force; it is used as \
 written (one side is the right reading: it gives 8.686 β for a single wave). Its bias, about \
 β Δx, stays below 0.5 % at 5 dB/m with Δx = L/32.
@@ -73,7 +76,36 @@ def register(parser: argparse.ArgumentParser) -> None:
         help="reduced grid for tests: 5 Hz steps, 8-bay partition, 2 points per band "
         "(results are NOT converged)",
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
+    add_figure_options(parser)
+    parser.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="no progress bars on stderr (there are none when stderr is not a terminal)",
+    )
+
+
+def _pinned_pinned_slip(ds: Any) -> str:
+    """The Table 2 slip, named with the printed and the computed values."""
+    from trackdecay.report import paper_values, tables
+
+    table = paper_values.PINNED_PINNED["Table 2"].value
+    text = paper_values.PINNED_PINNED["text"].value
+    if table is None or text is None:
+        return "- Every main frequency is computed (light damping), nothing copied."
+    rows = tables.paper_pinned_pinned(ds)
+    ours = rows[rows["bay_m"] == rows["bay_m"].iloc[0]]
+    computed = " and ".join(
+        f"{r.computed_hz:.1f} Hz ({r.pad} pads)" for r in ours.itertuples(index=False)
+    )
+    return (
+        f"- Table 2 prints {table:g} Hz for the pinned-pinned resonance of the "
+        f"{ours['bay_m'].iloc[0]:g} m bay; the text says {text:g} Hz; we compute {computed} "
+        f"(light damping). The table cell is the slip ({(table / text - 1) * 100:.0f} % "
+        "above the text's own value); nothing is copied from the paper: every main frequency "
+        "is computed and the damped-curve extrema are listed beside it "
+        "(`tables/main_frequencies*.csv`, "
+        "`tables/paper_pinned_pinned.csv`)."
+    )
 
 
 def _summary(ds: object, elapsed: tuple[float, float], out: str) -> str:
@@ -90,7 +122,7 @@ def _summary(ds: object, elapsed: tuple[float, float], out: str) -> str:
     formats = {c: (lambda v: f"{v:.3f}") for c in main.columns if c == "bay_m"}
     lines.append(main.to_string(index=False, formatters=formats, float_format=lambda v: f"{v:.1f}"))
     effect = tables.damper_effect_table(ds)  # type: ignore[arg-type]
-    lines += ["", "Damper effect on the TDR:"]
+    lines += ["", f"Damper effect on the TDR (raised: {tables.DEFAULT_THRESHOLD.describe()}):"]
     lines += [f"  {s}" for s in tables.damper_summary(effect)]
     return "\n".join(lines)
 
@@ -99,6 +131,7 @@ def run(args: argparse.Namespace) -> int:
     from trackdecay.report import check_output_dir, write_report
 
     check_output_dir(args.output, args.force)  # fail before computing
+    formats, style = figure_options(args)
     if importlib.util.find_spec("matplotlib") is None:
         raise UserError(
             "trackdecay paper draws figures and needs matplotlib: pip install 'trackdecay[plot]'"
@@ -108,7 +141,8 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     ds = study.compute_study(study.reference_grid(), settings, progress=progress, title=TITLE)
     computed = time.perf_counter()
-    notes = [("Known slips in the paper and how they were handled", SLIPS)]
+    slips = SLIPS.format(pinned_pinned=_pinned_pinned_slip(ds))
+    notes = [("Known slips in the paper and how they were handled", slips)]
     if args.quick:
         notes.insert(
             0,
@@ -119,7 +153,15 @@ def run(args: argparse.Namespace) -> int:
             ),
         )
     try:
-        write_report(ds, args.output, force=args.force, progress=progress, notes=notes)
+        write_report(
+            ds,
+            args.output,
+            force=args.force,
+            progress=progress,
+            notes=notes,
+            formats=formats,
+            style=style,
+        )
     except OSError as exc:
         raise UserError(f"cannot write {args.output!r}: {exc.strerror or exc}") from exc
     done = time.perf_counter()

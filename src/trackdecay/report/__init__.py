@@ -5,23 +5,31 @@ folder::
 
     OUT/index.html, OUT/index.md          the report
     OUT/tables/*.csv, OUT/tables/*.md     main frequencies (light damping and damped curve),
-                                          TDR, damper effect
-    OUT/figures/<name>.png, .svg          the figures of :mod:`trackdecay.report.figures`
+                                          TDR, damper effect, the paper's printed values
+                                          beside ours (reference study)
+    OUT/figures/<name>.png                the figures of :mod:`trackdecay.report.figures`
+                                          (``formats=("png", "svg")`` adds vector files)
     OUT/data/<name>.csv                   the data drawn in each figure
     OUT/data/study.nc                     the whole Dataset (complex variables split into
-                                          ``<name>_real`` / ``<name>_imag``)
+                                          ``<name>_real`` / ``<name>_imag``; read it back
+                                          with :func:`trackdecay.io.read_study`)
 
 Everything is written into a temporary folder beside ``OUT`` and renamed into place at the
 end, so ``OUT`` appears whole or not at all. A non-empty ``OUT`` is only replaced with
-``force=True``.
+``force=True``. The figures are drawn by two forked worker processes that exit as soon as
+their parent is gone; a temporary folder left by a killed run is removed by the next run
+into the same ``OUT`` (:func:`remove_stale_temporaries`), never one of a live run.
 """
 
 from __future__ import annotations
 
 import contextlib
+import glob
 import os
 import shutil
 import tempfile
+import threading
+import time
 import warnings
 from collections.abc import Callable, Sequence
 from html import escape
@@ -36,9 +44,24 @@ from trackdecay.errors import UserError
 from trackdecay.io import publish, save_dataset
 from trackdecay.progress import Progress, ProgressBar
 from trackdecay.report import tables
-from trackdecay.report.page import Block, Note, compose
+from trackdecay.report.draw import DEFAULT_STYLE, PlotStyle
+from trackdecay.report.page import Block, FigureEntry, Note, compose
+from trackdecay.report.tables import DEFAULT_THRESHOLD, RaiseThreshold
 
-__all__ = ["check_output_dir", "write_report"]
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - not POSIX: stale folders are left alone
+    fcntl = None  # type: ignore[assignment]
+
+__all__ = [
+    "DEFAULT_THRESHOLD",
+    "FIGURE_FORMATS",
+    "PlotStyle",
+    "RaiseThreshold",
+    "check_output_dir",
+    "remove_stale_temporaries",
+    "write_report",
+]
 
 #: Resolution of the PNG figures [dots per inch].
 FIGURE_DPI = 110
@@ -65,6 +88,9 @@ def write_report(
     force: bool = False,
     progress: Progress = True,
     notes: Sequence[Note] | None = None,
+    formats: Sequence[str] = ("png",),
+    style: PlotStyle | None = None,
+    threshold: tables.RaiseThreshold | None = None,
 ) -> list[Path]:
     """Write tables, figures, figure data and the HTML/Markdown report of ``ds``.
 
@@ -80,6 +106,15 @@ def write_report(
         tqdm bar on stderr, nothing, or ``callback(n_done, n_total, label)``.
     notes : sequence of (heading, markdown text), optional
         Extra sections (the paper command adds the paper's slips).
+    formats : sequence of {"png", "svg", "pdf"}
+        Figure files to write; the page shows the first (PNG by default). A vector format
+        costs about as much again as the PNG.
+    style : PlotStyle, optional
+        Log or linear frequency axis, receptance in m/N or dB re 1 m/N (default: log
+        frequency, m/N).
+    threshold : RaiseThreshold, optional
+        When the dampers count as raising the TDR in a band (default
+        :data:`~trackdecay.report.tables.DEFAULT_THRESHOLD`: +1 dB/m or +25 %).
 
     Returns
     -------
@@ -88,28 +123,38 @@ def write_report(
     """
     from trackdecay.report import figures as figs
 
+    formats = _check_formats(formats)
     out = check_output_dir(out_dir, force).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(out)
     written: list[Path] = []
     bar = ProgressBar(len(figs.FIGURES) + 2, progress, unit="file", desc="report")
     step = bar.step
 
     tmp: Path | None = None
+    lock: _RunLock | None = None
     try:
         # made inside the try: a signal right after mkdtemp must still remove it
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+        lock = _RunLock(tmp)
         publish(tmp)  # mkdtemp makes 0700; the report gets the umask's permissions
         for sub in ("tables", "figures", "data"):
             (tmp / sub).mkdir()
-        table_blocks = _write_tables(ds, tmp, written)
+        table_blocks = _write_tables(ds, tmp, written, threshold or tables.DEFAULT_THRESHOLD)
         step("tables")
+
+        folder = tmp
+
+        def save_data() -> None:  # in the main process while the workers draw
+            save_dataset(ds, folder / "data" / "study.nc")
+            written.append(Path("data/study.nc"))
+            step("data")
+
         figure_entries = []
-        for spec, files_ in _render_figures(ds, tmp, step):
-            figure_entries.append((spec.name, spec.title(ds)))
+        rendered = _render_figures(ds, tmp, step, formats, style or DEFAULT_STYLE, save_data)
+        for spec, stem, files_ in rendered:
+            figure_entries.append(FigureEntry(stem, spec.title(ds), formats))
             written += files_
-        save_dataset(ds, tmp / "data" / "study.nc")
-        written.append(Path("data/study.nc"))
-        step("data")
 
         markdown, body = compose(ds, table_blocks, figure_entries, notes or ())
         (tmp / "index.md").write_text(markdown, encoding="utf-8")
@@ -124,8 +169,10 @@ def write_report(
         old = None
         if out.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
+            lock.also(old)
             os.replace(out, old / "previous")
         os.replace(tmp, out)
+        tmp = None
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
     except BaseException:
@@ -133,119 +180,328 @@ def write_report(
             shutil.rmtree(tmp, ignore_errors=True)
         raise
     finally:
+        if lock is not None:
+            lock.release()
         bar.close()
     return written
 
 
+#: Figure formats :func:`write_report` can write.
+FIGURE_FORMATS = ("png", "svg", "pdf")
+
+
+def _check_formats(formats: Sequence[str]) -> tuple[str, ...]:
+    chosen = tuple(dict.fromkeys(str(f).lower().lstrip(".") for f in formats))
+    unknown = [f for f in chosen if f not in FIGURE_FORMATS]
+    if not chosen or unknown:
+        raise UserError(
+            f"figure formats {list(formats)!r} are not accepted; accepted: one or more of "
+            f"{', '.join(FIGURE_FORMATS)}"
+        )
+    return chosen
+
+
+# -- temporary folders: whole or nothing, and none left behind ------------------------------
+
+#: Suffixes of the temporary folders beside ``OUT``: the report being written, and the
+#: previous report moved aside while the new one is renamed into place.
+_TEMP_SUFFIXES = (".tmp", ".old")
+#: A temporary folder without a lock file (an older version's) is stale after [s].
+STALE_AFTER = 3600.0
+
+
+class _RunLock:
+    """An exclusive lock beside each temporary folder of a live run (``<folder>.lock``).
+
+    The lock is an ``flock`` on an open file: the system drops it when the process dies,
+    however it dies (also SIGKILL), so :func:`remove_stale_temporaries` can tell the
+    folders of a dead run from those of a live one. The figure workers inherit the open
+    file, so a folder stays locked until they have exited too.
+    """
+
+    def __init__(self, folder: Path) -> None:
+        self.handles: list[tuple[Path, Any]] = []
+        self.also(folder)
+
+    def also(self, folder: Path) -> None:
+        """Lock ``folder`` too."""
+        path = folder.with_name(folder.name + ".lock")
+        handle = open(path, "w")  # noqa: SIM115 - held open for the run: the lock lives with it
+        if fcntl is not None:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        handle.write(f"{os.getpid()}\n")
+        handle.flush()
+        self.handles.append((path, handle))
+
+    def release(self) -> None:
+        for path, handle in self.handles:
+            path.unlink(missing_ok=True)
+            handle.close()
+        self.handles = []
+
+
+def _is_locked(lock_path: Path) -> bool:
+    """Whether a live process holds the lock file (``False`` when it is missing)."""
+    if fcntl is None or not lock_path.is_file():
+        return False
+    try:
+        with open(lock_path) as handle:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                return True
+            fcntl.flock(handle, fcntl.LOCK_UN)
+            return False
+    except OSError:
+        return False
+
+
+def remove_stale_temporaries(out_dir: str | os.PathLike[str]) -> list[Path]:
+    """Remove the temporary folders a killed run left beside ``out_dir``.
+
+    A report is written into ``.<name>.XXXX.tmp`` beside ``OUT`` and renamed into place; a run
+    killed with SIGKILL leaves that folder (and its lock file) behind. A folder whose lock no
+    live process holds is removed; a folder without a lock file only when it is older than
+    :data:`STALE_AFTER`. Another live run's folders are left alone.
+
+    Returns
+    -------
+    list of Path
+        The folders removed.
+    """
+    out = Path(out_dir).resolve()
+    removed: list[Path] = []
+    if not out.parent.is_dir():
+        return removed
+    for path in out.parent.glob(f".{glob.escape(out.name)}.*"):
+        if not path.is_dir() or path.suffix not in _TEMP_SUFFIXES:
+            continue
+        lock = path.with_name(path.name + ".lock")
+        if lock.is_file():
+            if _is_locked(lock):
+                continue
+        else:
+            try:
+                age = time.time() - path.stat().st_mtime
+            except OSError:
+                continue
+            if age < STALE_AFTER or fcntl is None:
+                continue
+        shutil.rmtree(path, ignore_errors=True)
+        lock.unlink(missing_ok=True)
+        removed.append(path)
+    return removed
+
+
+# -- figures, drawn in worker processes that die with the parent ----------------------------
+
 _SHARED: dict[str, Any] = {}
+#: How often a figure worker checks that its parent is alive [s].
+PARENT_CHECK_INTERVAL = 0.25
 
 
-def _render_one(index: int) -> list[Path] | None:
+def _watch_parent(parent: int) -> None:
+    """Worker initializer: exit as soon as the parent process is gone.
+
+    A forked worker of a parent killed with SIGKILL would otherwise live on (its task pipe
+    is held open by its siblings) and keep the temporary folder locked.
+    """
+
+    def watch() -> None:
+        while True:
+            if os.getppid() != parent:
+                os._exit(1)
+            time.sleep(PARENT_CHECK_INTERVAL)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+def _render_one(index: int) -> tuple[str, list[Path]] | None:
     """Draw figure ``index`` of FIGURES into the shared temp folder (runs in a worker)."""
     from trackdecay.report import figures as figs
 
     ds, tmp = _SHARED["ds"], _SHARED["tmp"]
+    formats, style = _SHARED["formats"], _SHARED["style"]
     spec = figs.FIGURES[index]
+    if not spec.applies(ds):
+        return None
     try:
-        fig, frame = spec.draw(ds)
+        fig, frame = spec.draw(ds, style)
     except figs.NotApplicable:
         return None
+    stem = spec.file_stem(ds)
     out = []
-    fig.canvas.draw()  # lay out once, then save both formats with that layout
-    fig.set_layout_engine("none")
-    for ext in ("png", "svg"):
-        path = tmp / "figures" / f"{spec.name}.{ext}"
+    for ext in formats:
+        path = tmp / "figures" / f"{stem}.{ext}"
         fig.savefig(path, dpi=FIGURE_DPI if ext == "png" else None)
         out.append(path.relative_to(tmp))
     figs.close(fig)
-    data_path = tmp / "data" / f"{spec.name}.csv"
+    data_path = tmp / "data" / f"{stem}.csv"
     frame.to_csv(data_path, index=False, float_format="%.6g")
     out.append(data_path.relative_to(tmp))
-    return out
+    return stem, out
 
 
 def _render_figures(
-    ds: xr.Dataset, tmp: Path, step: Callable[[str], None]
-) -> list[tuple[Any, list[Path]]]:
-    """Render every applicable figure, on up to two forked worker processes."""
+    ds: xr.Dataset,
+    tmp: Path,
+    step: Callable[[str], None],
+    formats: Sequence[str],
+    style: PlotStyle,
+    meanwhile: Callable[[], None],
+) -> list[tuple[Any, str, list[Path]]]:
+    """Render every applicable figure on up to two forked worker processes; ``meanwhile``
+    runs in this process while they draw."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     from trackdecay.report import figures as figs
 
-    _SHARED.update(ds=ds, tmp=tmp)
+    _SHARED.update(ds=ds, tmp=tmp, formats=tuple(formats), style=style)
     n = len(figs.FIGURES)
-    results: dict[int, list[Path] | None] = {}
+    results: dict[int, tuple[str, list[Path]] | None] = {}
     workers = min(FIGURE_WORKERS, os.cpu_count() or 1)
     try:
         if workers > 1 and "fork" in mp.get_all_start_methods():
             with (
                 warnings.catch_warnings(),
-                ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool,
+                ProcessPoolExecutor(
+                    workers,
+                    mp_context=mp.get_context("fork"),
+                    initializer=_watch_parent,
+                    initargs=(os.getpid(),),
+                ) as pool,
             ):
                 # Python >= 3.12 warns about fork() in a threaded process; the workers only
                 # draw figures, which is safe
                 warnings.simplefilter("ignore", DeprecationWarning)
                 futures = {pool.submit(_render_one, i): i for i in range(n)}
+                meanwhile()
                 for fut in as_completed(futures):
                     i = futures[fut]
                     results[i] = fut.result()
                     step(figs.FIGURES[i].name)
         else:
+            meanwhile()
             for i in range(n):
                 results[i] = _render_one(i)
                 step(figs.FIGURES[i].name)
     finally:
         _SHARED.clear()
-    return [(figs.FIGURES[i], r) for i, r in sorted(results.items()) if r is not None]
+    return [(figs.FIGURES[i], *r) for i, r in sorted(results.items()) if r is not None]
 
 
-def _write_tables(ds: xr.Dataset, tmp: Path, written: list[Path]) -> list[Block]:
-    """CSV + Markdown of every table; returns (name, heading, frame, digits) for the report."""
+def _write_tables(
+    ds: xr.Dataset, tmp: Path, written: list[Path], threshold: RaiseThreshold
+) -> list[Block]:
+    """CSV + Markdown of every table; returns the report's :class:`Block` of each."""
     from trackdecay.report.figures import is_reference
 
+    reference = is_reference(ds)
     blocks: list[Block] = []
     if "main_frequency" in ds:
         blocks.append(
-            (
+            Block(
                 "main_frequencies",
-                "Main frequencies, light damping (pad and ballast loss factors 0) [Hz]"
-                + (" - the paper's Tables 2 and 3" if is_reference(ds) else ""),
+                "Main frequencies of the bare track, light damping [Hz]"
+                + (" - the paper's Tables 2 and 3" if reference else ""),
                 tables.main_frequency_table(ds),
                 1,
+                "Each track without its dampers, every pad, ballast and sleeper at its storage "
+                "stiffness (loss factors 0), the rail's loss factor kept; with dampers the "
+                "pinned-pinned peak is levelled, see the damped extrema below.",
             )
         )
     if "damped_main_frequency" in ds:
-        blocks.append(
-            (
-                "main_frequencies_damped",
-                "Extrema of the damped receptance curves "
-                "(study damping) [Hz]; a dash marks an extremum the damping removed",
-                tables.damped_frequency_table(ds),
-                1,
+        damped = tables.damped_frequency_table(ds)
+        if not damped.empty:
+            blocks.append(
+                Block(
+                    "main_frequencies_damped",
+                    "Extrema of the damped receptance curves (study damping) [Hz]",
+                    damped,
+                    1,
+                    "Each scenario's own curve, with its dampers where it has them; a dash "
+                    "marks an extremum the damping (or the dampers) removed.",
+                )
             )
-        )
+    effect = None
     if "tdr" in ds and "dampers" in ds.dims:
         with contextlib.suppress(ValueError):
+            effect = tables.damper_effect_table(ds, threshold)
             blocks.append(
-                ("damper_effect", "Damper effect on the TDR", tables.damper_effect_table(ds), 2)
+                Block(
+                    "damper_effect",
+                    "Damper effect on the TDR",
+                    effect,
+                    2,
+                    f"A band counts as raised when the dampers raise its TDR "
+                    f"{threshold.describe()} (RaiseThreshold); from / to bound the "
+                    "contiguous raised bands around the largest increase, and the CSV lists "
+                    "every raised band (bands_raised).",
+                )
             )
     csv_only = []
     if "tdr" in ds:
         csv_only.append(("tdr", tables.tdr_table(ds)))
         blocks.append(
-            (
+            Block(
                 "tdr_wide",
                 "Track decay rate [dB/m] per one-third-octave band",
                 tables.tdr_wide(ds),
                 2,
             )
         )
-    for name, _, frame, digits in blocks:
+    if reference:
+        blocks += _paper_blocks(ds, effect)
+    for block in blocks:
+        name, frame, digits = block.name, block.frame, block.digits
         frame.to_csv(tmp / "tables" / f"{name}.csv", index=False, float_format="%.6g")
         (tmp / "tables" / f"{name}.md").write_text(tables.markdown(frame, digits) + "\n", "utf-8")
         written += [Path("tables") / f"{name}.csv", Path("tables") / f"{name}.md"]
     for name, frame in csv_only:
         frame.to_csv(tmp / "tables" / f"{name}.csv", index=False, float_format="%.6g")
         written.append(Path("tables") / f"{name}.csv")
+    return blocks
+
+
+def _paper_blocks(ds: xr.Dataset, effect: Any) -> list[Block]:
+    """The paper's printed numbers beside ours (:mod:`trackdecay.report.paper_values`)."""
+    source = (
+        "Printed values are entered in `trackdecay/report/paper_values.py` only with a source "
+        "that quotes them; the paper is not in the repository, so the others read 'not "
+        "available' (fill a cell there and the table follows)."
+    )
+    blocks = []
+    if "main_frequency" in ds:
+        blocks.append(
+            Block(
+                "paper_main_frequencies",
+                "The paper's Tables 2 and 3 beside ours [Hz]",
+                tables.paper_main_frequencies(ds),
+                1,
+                source,
+            )
+        )
+        blocks.append(
+            Block(
+                "paper_pinned_pinned",
+                "Pinned-pinned resonance: computed, simply supported span, printed [Hz]",
+                tables.paper_pinned_pinned(ds),
+                1,
+                "The simply supported Timoshenko span of length L is the analytic check of "
+                "the computed value. " + source,
+            )
+        )
+    if effect is not None:
+        blocks.append(
+            Block(
+                "paper_damper_effect",
+                "Largest TDR increase per pad and force position, and the raised band "
+                "range, beside the paper's text",
+                tables.paper_damper_effect(ds, effect),
+                2,
+                source,
+            )
+        )
     return blocks

@@ -2,12 +2,20 @@
 
 Every draw function follows one pattern (python-control's ``ctrlplot`` in spirit):
 
-- it takes the Dataset of :func:`trackdecay.study.compute_study` and nothing else;
+- it takes the Dataset of :func:`trackdecay.study.compute_study` and a :class:`PlotStyle`
+  (log or linear frequency, receptance in m/N or dB) and nothing else;
 - it checks what it needs first (:func:`_require`: variables and dims) and raises
   :class:`NotApplicable` when the Dataset lacks it, so that the report skips the figure;
-- it draws on a figure of its own (:func:`_grid`), laid out like the paper's panels, with
-  panel titles ``(a) ...`` (:func:`_panel_title`), units on every axis and one colour per
-  line family (:data:`COLOURS`);
+- it draws on a figure of its own laid out like the paper's panels, with panel titles
+  ``(a) ...`` (:func:`panel_letter`), units on every axis, one colour per line family
+  (:data:`COLOURS`) and the package's one plot style (:mod:`trackdecay.plotting`: log
+  frequency axis, decade labels, unwrapped phase, readable legend entries, no TeX);
+- the legend shared by the panels goes below them (:func:`_legend_below`), clear of the
+  curves;
+- the layout is fixed (:func:`_grid`: margins in inches for the titles, tick labels and
+  legend), not computed by matplotlib's constrained layout, which costs a second pass over
+  every text; the one figure whose labels have a length of the user's choosing (the wave
+  regimes, one row label per scenario) keeps the constrained layout;
 - it returns ``(figure, data)``: the matplotlib figure and a :class:`pandas.DataFrame` of
   exactly what is drawn (written beside the figure as CSV).
 
@@ -19,26 +27,76 @@ matplotlib is imported only here and in :mod:`trackdecay.plotting`, which nothin
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pandas as pd  # type: ignore[import-untyped]
 import xarray as xr
 
-from trackdecay.plotting import FEATURE_LABELS, use_headless_backend
+from trackdecay.plotting import (
+    FEATURE_LABELS,
+    band_axis,
+    decay_rate_axis,
+    frequency_axis,
+    log_axis_labels,
+    phase_deg,
+    receptance_axis,
+    receptance_magnitude,
+    use_headless_backend,
+)
 from trackdecay.study.grid import PAPER_DIMS
 from trackdecay.study.settings import position_text
 
-#: Panel letters, in reading order.
-LETTERS = "abcdefghijklmnop"
 LINESTYLES = ("-", "--", "-.", ":")
+MARKERS = ("o", "s", "^", "D", "v", "P")
 #: Colour cycle (matplotlib tab10) used consistently across figures.
 COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown")
+
+#: Fixed layout [in]: left margin and gap between columns (y tick labels and axis label).
+LEFT = 0.9
+#: Right margin [in].
+RIGHT = 0.25
+#: Above each row of axes: the panel title [in].
+PANEL_TITLE = 0.32
+#: Below each row: tick labels and axis label of a frequency axis / of a band axis [in].
+FREQUENCY_AXIS = 0.58
+BAND_AXIS = 0.82
+#: The figure's title [in].
+HEADER = 0.42
+#: One row of a legend below the panels [in], and the padding around it.
+LEGEND_ROW = 0.21
+LEGEND_PAD = 0.22
+
+
+@dataclass(frozen=True)
+class PlotStyle:
+    """How the report draws a receptance (:mod:`trackdecay.plotting`)."""
+
+    receptance_db: bool = False
+    """Receptance in dB re 1 m/N (linear axis) instead of m/N on a log axis."""
+    log_frequency: bool = True
+    """Frequency on a log axis (the default) instead of a linear one."""
+
+
+DEFAULT_STYLE = PlotStyle()
 
 
 class NotApplicable(Exception):
     """The Dataset lacks what the figure needs."""
+
+
+def panel_letter(index: int) -> str:
+    """Letter of panel ``index`` in reading order: a, b, ..., z, aa, ab, ..."""
+    letters = "abcdefghijklmnopqrstuvwxyz"
+    text = ""
+    n = index + 1
+    while n > 0:
+        n, rest = divmod(n - 1, 26)
+        text = letters[rest] + text
+    return text
 
 
 def _require(ds: xr.Dataset, variables: Sequence[str], dims: Sequence[str] = ()) -> None:
@@ -54,12 +112,80 @@ def _plt() -> Any:
     return plt
 
 
-def _grid(nrows: int, ncols: int, width: float = 11.0, height: float = 3.4, **kw: Any) -> Any:
+def _legend_rows(n_entries: int, ncols: int) -> int:
+    return max(1, math.ceil(n_entries / max(ncols, 1)))
+
+
+def _grid(
+    nrows: int,
+    ncols: int,
+    width: float = 11.0,
+    height: float = 3.4,
+    *,
+    axis: float = FREQUENCY_AXIS,
+    legend_rows: int = 0,
+    header: float = HEADER,
+    **kw: Any,
+) -> Any:
+    """A figure of ``nrows x ncols`` axes in a fixed layout.
+
+    Parameters
+    ----------
+    width : float
+        Figure width [in]; widened so that every axes is at least 2.6 in wide.
+    height : float
+        Height of one row: panel title, axes, tick labels and axis label [in].
+    axis : float
+        Room below each row for its x tick labels and x label [in].
+    legend_rows : int
+        Rows of a legend below the panels (:func:`_legend_below`).
+    header : float
+        Room for the figure title [in].
+    """
     plt = _plt()
-    fig, axes = plt.subplots(
-        nrows, ncols, figsize=(width, height * nrows), layout="constrained", squeeze=False, **kw
+    width = max(width, LEFT + RIGHT + ncols * 2.6 + (ncols - 1) * LEFT)
+    footer = legend_rows * LEGEND_ROW + LEGEND_PAD if legend_rows else 0.0
+    total = header + nrows * height + footer
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width, total), squeeze=False, **kw)
+    axes_width = (width - LEFT - RIGHT - (ncols - 1) * LEFT) / ncols
+    axes_height = height - axis - PANEL_TITLE
+    fig.subplots_adjust(
+        left=LEFT / width,
+        right=1 - RIGHT / width,
+        top=1 - (header + PANEL_TITLE) / total,
+        bottom=(footer + axis) / total,
+        wspace=LEFT / axes_width,
+        hspace=(axis + PANEL_TITLE) / axes_height,
     )
     return fig, axes
+
+
+def _constrained(nrows: int, ncols: int, width: float, height: float, **kw: Any) -> Any:
+    """A figure in matplotlib's constrained layout (labels of unknown length)."""
+    plt = _plt()
+    return plt.subplots(
+        nrows, ncols, figsize=(width, height), layout="constrained", squeeze=False, **kw
+    )
+
+
+def _title(fig: Any, text: str, fontsize: str = "large") -> None:
+    """The figure's title, at the top of the room :func:`_grid` keeps for it."""
+    height = fig.get_figheight()
+    fig.suptitle(text, y=1 - 0.08 / height, va="top", fontsize=fontsize)
+
+
+def _legend_below(fig: Any, handles: Sequence[Any], labels: Sequence[str], ncols: int) -> None:
+    """The panels' shared legend, centred in the room :func:`_grid` keeps below them."""
+    height = fig.get_figheight()
+    fig.legend(
+        handles,
+        labels,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 0.06 / height),
+        ncols=ncols,
+        fontsize="small",
+        frameon=True,
+    )
 
 
 def _mn(value: float) -> str:
@@ -67,14 +193,16 @@ def _mn(value: float) -> str:
 
 
 def _pad_label(ds: xr.Dataset, pad: Any) -> str:
+    """``pad 60 MN/m`` (or the label) for panel titles and legends."""
     if "pad_stiffness" in ds.coords:
-        return f"$k_p$ = {_mn(float(ds.pad_stiffness.sel(pad=pad)))}"
+        return f"pad {_mn(float(ds.pad_stiffness.sel(pad=pad)))}"
     return f"pad {pad}"
 
 
 def _ballast_label(ds: xr.Dataset, ballast: Any) -> str:
+    """``ballast 40 MN/m`` (or the label) for panel titles and legends."""
     if "ballast_stiffness" in ds.coords:
-        return f"$k_b$ = {_mn(float(ds.ballast_stiffness.sel(ballast=ballast)))}"
+        return f"ballast {_mn(float(ds.ballast_stiffness.sel(ballast=ballast)))}"
     return f"ballast {ballast}"
 
 
@@ -97,55 +225,54 @@ def _receptance_frame(da: xr.DataArray) -> pd.DataFrame:
     return mag
 
 
-def _log_receptance_axes(ax: Any) -> None:
-    ax.set_yscale("log")
-    ax.set_xlabel("Frequency [Hz]")
-    ax.set_ylabel("Receptance [m/N]")
-    ax.grid(True, which="major", alpha=0.35)
-    ax.set_xlim(left=0)
+def _receptance_axes(ax: Any, ds: xr.Dataset, style: PlotStyle) -> None:
+    f = ds["frequency"].values
+    frequency_axis(ax, float(f.min()), float(f.max()), log=style.log_frequency)
+    receptance_axis(ax, style.receptance_db)
 
 
 def _tdr_axes(ax: Any, bands: np.ndarray) -> None:
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xticks(bands, [f"{b:g}" for b in bands], rotation=90, fontsize="small")
-    ax.minorticks_off()
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
-
-    ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
-    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-    ax.yaxis.set_minor_locator(NullLocator())
-    ax.set_xlabel("One-third-octave band [Hz]")
-    ax.set_ylabel("TDR [dB/m]")
-    ax.grid(True, which="major", alpha=0.35)
+    band_axis(ax, bands)
+    decay_rate_axis(ax)
 
 
 def _panel_title(ax: Any, index: int, text: str) -> None:
-    ax.set_title(f"({LETTERS[index]}) {text}", fontsize="medium", loc="left")
+    ax.set_title(f"({panel_letter(index)}) {text}", fontsize="medium", loc="left")
+
+
+def _colour(k: int) -> str:
+    return COLOURS[k % len(COLOURS)]
 
 
 # -- receptance without dampers: Figs. 2, 3 -------------------------------------------------
 
 
-def _receptance_by_support(bay_index: int) -> Callable[[xr.Dataset], tuple[Any, pd.DataFrame]]:
-    def draw(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+def _receptance_by_support(
+    bay_index: int,
+) -> Callable[..., tuple[Any, pd.DataFrame]]:
+    def draw(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
         _require(ds, ["receptance"], PAPER_DIMS)
         bay = _bay_index(ds, bay_index)
         sub = ds.receptance.sel(bay=bay, dampers=ds["dampers"].values[0])
         pads, ballasts = ds["pad"].values, ds["ballast"].values
-        fig, axes = _grid(len(pads), len(ballasts))
+        positions = ds["position"].values
+        fig, axes = _grid(len(pads), len(ballasts), height=3.2, legend_rows=1)
         n = 0
         for i, pad in enumerate(pads):
             for j, ballast in enumerate(ballasts):
                 ax = axes[i, j]
-                for k, pos in enumerate(ds["position"].values):
-                    curve = np.abs(sub.sel(pad=pad, ballast=ballast, position=pos))
-                    ax.plot(ds["frequency"], curve, color=COLOURS[k], label=position_text(pos))
-                _log_receptance_axes(ax)
+                for k, pos in enumerate(positions):
+                    curve = receptance_magnitude(
+                        sub.sel(pad=pad, ballast=ballast, position=pos).values,
+                        style.receptance_db,
+                    )
+                    ax.plot(ds["frequency"], curve, color=_colour(k), label=position_text(pos))
+                _receptance_axes(ax, ds, style)
                 _panel_title(ax, n, f"{_pad_label(ds, pad)}, {_ballast_label(ds, ballast)}")
-                ax.legend(fontsize="small")
                 n += 1
-        fig.suptitle(f"Point receptance without dampers, sleeper bay {bay:g} m")
+        handles, labels = axes[0, 0].get_legend_handles_labels()
+        _legend_below(fig, handles, labels, len(labels))
+        _title(fig, f"Point receptance without dampers, sleeper bay {bay:g} m")
         return fig, _receptance_frame(sub)
 
     return draw
@@ -154,16 +281,16 @@ def _receptance_by_support(bay_index: int) -> Callable[[xr.Dataset], tuple[Any, 
 # -- free-rail propagation constants: Fig. 4 -------------------------------------------------
 
 
-def _fig04(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+def _fig04(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
     _require(ds, ["free_wavenumber"])
-    fig, axes = _grid(1, 1, width=8.0, height=4.6)
+    fig, axes = _grid(1, 1, width=8.0, height=4.6, header=0.1)
     ax = axes[0, 0]
     beta = ds.free_wavenumber
     b1 = np.abs(beta.sel(wave="beta1").values.real)
     b2 = np.abs(beta.sel(wave="beta2").values.real)
     f = ds["frequency"].values
-    ax.plot(f, b1, color=COLOURS[0], label=r"$\beta_1$ (evanescent wave)")
-    ax.plot(f, b2, color=COLOURS[1], label=r"$\beta_2$ (propagative wave)")
+    ax.plot(f, b1, color=COLOURS[0], label="β₁ (evanescent wave)")
+    ax.plot(f, b2, color=COLOURS[1], label="β₂ (propagative wave)")
     if "bay" in ds.dims:
         for k, bay in enumerate(ds["bay"].values):
             ax.axhline(
@@ -171,15 +298,16 @@ def _fig04(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
                 color="k",
                 ls=LINESTYLES[1 + k % 3],
                 lw=1,
-                label=rf"$\pi/L$, L = {bay:g} m ({np.pi / bay:.2f} rad/m)",
+                label=f"π/L, L = {bay:g} m ({np.pi / bay:.2f} rad/m)",
             )
+    # beta grows like the square root of frequency: a linear axis shows where it meets pi/L
     ax.set_xlim(0, f.max())
     ax.set_ylim(bottom=0)
     ax.set_xlabel("Frequency [Hz]")
     ax.set_ylabel("Propagation constant [rad/m]")
-    ax.set_title(r"Free rail, $\eta$ = 0", fontsize="medium")
+    ax.set_title("Free rail, η = 0", fontsize="medium")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
+    ax.legend(fontsize="small", loc="upper left")
     frame = pd.DataFrame({"frequency_hz": f, "beta1_per_m": b1, "beta2_per_m": b2})
     return fig, frame
 
@@ -195,14 +323,15 @@ def _snapshot_axes(ax: Any, x: np.ndarray, snaps: np.ndarray, bays: Sequence[flo
         ax.plot(x, snaps[j] * 1e9, color=cmap(j / max(n - 1, 1)), lw=1.2, label=f"t = {j}T/12")
     for s in bays:
         ax.axvline(s, color="0.6", lw=0.6, zorder=0)
+    ax.set_xlim(x.min(), x.max())
     ax.set_xlabel("Distance from the force [m]")
     ax.set_ylabel("Displacement [nm/N]")
     ax.grid(True, alpha=0.3)
 
 
-def _fig05(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+def _fig05(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
     _require(ds, ["free_wave"])
-    fig, axes = _grid(3, 1, width=9.0, height=2.6)
+    fig, axes = _grid(3, 1, width=9.0, height=2.6, legend_rows=1)
     x = ds["x"].values
     names = {"propagative": "propagative part", "evanescent": "evanescent part", "both": "both"}
     for k, part in enumerate(ds["part"].values):
@@ -210,22 +339,26 @@ def _fig05(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
         _snapshot_axes(ax, x, ds.free_wave.sel(part=part).values)
         _panel_title(ax, k, names.get(str(part), str(part)))
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=7, fontsize="small")
+    _legend_below(fig, handles, labels, 7)
     title = ds.free_wave.attrs.get("long_name", "free rail")
-    fig.suptitle(f"Bending wave, {title}; $T = 2\\pi/\\omega$")
+    _title(fig, f"Bending wave, {title}; T = 2π/ω")
     return fig, _tidy(ds.free_wave, "displacement_m_per_n")
 
 
 def _supported_snapshots(
-    frequencies: Sequence[float], ncols: int
-) -> Callable[[xr.Dataset], tuple[Any, pd.DataFrame]]:
-    def draw(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+    frequencies: Sequence[float] | None, ncols: int
+) -> Callable[..., tuple[Any, pd.DataFrame]]:
+    """Snapshots at ``frequencies`` (``None``: every snapshot frequency of the Dataset)."""
+
+    def draw(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
         _require(ds, ["supported_wave"])
-        available = [f for f in frequencies if f in ds["wave_frequency"].values]
+        computed = [float(f) for f in ds["wave_frequency"].values]
+        wanted = computed if frequencies is None else frequencies
+        available = [f for f in wanted if f in computed]
         if not available:
             raise NotApplicable("none of its frequencies was computed")
         nrows = int(np.ceil(len(available) / ncols))
-        fig, axes = _grid(nrows, ncols, width=11.0, height=2.8)
+        fig, axes = _grid(nrows, ncols, width=11.0, height=2.8, legend_rows=1)
         x = ds["x"].values
         bay = _bay_index(ds, 0) if "bay" in ds.dims else None
         sleepers: list[float] = []
@@ -241,9 +374,9 @@ def _supported_snapshots(
         for n in range(len(available), nrows * ncols):
             axes[n // ncols, n % ncols].set_visible(False)
         handles, labels = axes[0, 0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="outside lower center", ncols=7, fontsize="small")
+        _legend_below(fig, handles, labels, 7)
         name = ds["supported_wave"].attrs.get("long_name", "supported rail without damping")
-        fig.suptitle(f"Bending wave, {name}; grey lines: sleepers", fontsize="medium")
+        _title(fig, f"Bending wave, {name}; grey lines: sleepers", fontsize="medium")
         sub = ds.supported_wave.sel(wave_frequency=available)
         return fig, _tidy(sub, "displacement_m_per_n")
 
@@ -253,7 +386,21 @@ def _supported_snapshots(
 # -- wave regimes: Fig. 8 ---------------------------------------------------------------------
 
 
-def _fig08(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+def _scenario_text(ds: xr.Dataset, sel: dict[str, Any]) -> str:
+    parts = []
+    for d, v in sel.items():
+        if d == "pad":
+            parts.append(_pad_label(ds, v))
+        elif d == "ballast":
+            parts.append(_ballast_label(ds, v))
+        elif d == "bay":
+            parts.append(f"L = {v:g} m")
+        else:
+            parts.append(f"{d} {v}")
+    return ", ".join(parts)
+
+
+def _fig08(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
     _require(ds, ["wave_regime"])
     from trackdecay.features import regime_intervals
 
@@ -267,24 +414,15 @@ def _fig08(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
     labels = []
     rows = []
     plt = _plt()
-    fig, axes = _grid(1, 1, width=11.0, height=0.55 * stacked.sizes["scenario"] + 2.4)
+    # row labels have the length of the user's coordinates: the constrained layout fits them
+    fig, axes = _constrained(1, 1, width=11.0, height=0.55 * stacked.sizes["scenario"] + 2.4)
     ax = axes[0, 0]
     f = ds["frequency"].values
     for n, key in enumerate(stacked.scenario.values):
         key_t = key if isinstance(key, tuple) else (key,)
         names = [d for d in regime.dims if d != "frequency"]
         sel = dict(zip(names, key_t, strict=True))
-        parts = []
-        for d, v in sel.items():
-            if d == "pad":
-                parts.append(_pad_label(ds, v))
-            elif d == "ballast":
-                parts.append(_ballast_label(ds, v))
-            elif d == "bay":
-                parts.append(f"L = {v:g} m")
-            else:
-                parts.append(f"{d} {v}")
-        labels.append(", ".join(parts))
+        labels.append(_scenario_text(ds, sel))
         for lo, hi, prop in regime_intervals(f, stacked.sel(scenario=key).values.astype(bool)):
             ax.barh(
                 n,
@@ -309,10 +447,7 @@ def _fig08(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
                     ax.plot(value, n, marker=marker, color="k", ms=5, ls="none")
     ax.set_yticks(range(len(labels)), labels, fontsize="small")
     ax.invert_yaxis()
-    ax.set_xscale("log")
-    ax.set_xlim(f.min(), f.max())
-    ticks = [t for t in (10, 20, 50, 100, 200, 500, 1000, 2000, 5000) if f.min() <= t <= f.max()]
-    ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
+    frequency_axis(ax, float(f.min()), float(f.max()))
     ax.set_xlabel("Frequency [Hz] (log scale)")
     handles = [
         plt.Rectangle((0, 0), 1, 1, color="tab:green", alpha=0.8, label="propagative (pass band)"),
@@ -347,13 +482,13 @@ def _fig08(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
 # -- TDR without dampers: Figs. 9, 10 --------------------------------------------------------
 
 
-def _tdr_by_support(bay_index: int) -> Callable[[xr.Dataset], tuple[Any, pd.DataFrame]]:
-    def draw(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+def _tdr_by_support(bay_index: int) -> Callable[..., tuple[Any, pd.DataFrame]]:
+    def draw(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
         _require(ds, ["tdr"], PAPER_DIMS)
         bay = _bay_index(ds, bay_index)
         sub = ds.tdr.sel(bay=bay, dampers=ds["dampers"].values[0])
         pads, ballasts = ds["pad"].values, ds["ballast"].values
-        fig, axes = _grid(len(pads), len(ballasts), height=3.6)
+        fig, axes = _grid(len(pads), len(ballasts), height=3.6, axis=BAND_AXIS, legend_rows=1)
         n = 0
         for i, pad in enumerate(pads):
             for j, ballast in enumerate(ballasts):
@@ -362,18 +497,17 @@ def _tdr_by_support(bay_index: int) -> Callable[[xr.Dataset], tuple[Any, pd.Data
                     ax.plot(
                         ds["band"],
                         sub.sel(pad=pad, ballast=ballast, position=pos),
-                        marker="o",
+                        marker=MARKERS[k % len(MARKERS)],
                         ms=4,
-                        color=COLOURS[k],
+                        color=_colour(k),
                         label=position_text(pos),
                     )
                 _tdr_axes(ax, ds["band"].values)
                 _panel_title(ax, n, f"{_pad_label(ds, pad)}, {_ballast_label(ds, ballast)}")
-                ax.legend(fontsize="small")
                 n += 1
-        fig.suptitle(
-            f"Track decay rate without dampers, sleeper bay {bay:g} m, partition step L/32"
-        )
+        handles, labels = axes[0, 0].get_legend_handles_labels()
+        _legend_below(fig, handles, labels, len(labels))
+        _title(fig, f"Track decay rate without dampers, sleeper bay {bay:g} m, partition step L/32")
         return fig, _tidy(sub, "tdr_db_per_m")
 
     return draw
@@ -383,39 +517,25 @@ def _tdr_by_support(bay_index: int) -> Callable[[xr.Dataset], tuple[Any, pd.Data
 
 
 def _real_phase_deg(values: np.ndarray) -> np.ndarray:
-    """Phase [deg] of a real (undamped) transfer function as the light-damping limit.
-
-    ``np.angle`` gives only 0 or 180 deg, and unwrapping cannot tell a resonance from an
-    anti-resonance. In the limit of light damping the phase falls by 180 deg through a
-    resonance (a sign change where ``|H|`` is large) and rises by 180 deg through an
-    anti-resonance (a sign change where ``|H|`` is small).
-    """
-    real = values.real
-    magnitude = np.abs(real)
-    typical = np.median(magnitude)
-    phase = np.where(real[0] < 0, -180.0, 0.0) * np.ones(real.size)
-    for i in np.flatnonzero(np.sign(real[1:]) != np.sign(real[:-1])):
-        step = -180.0 if min(magnitude[i], magnitude[i + 1]) > typical else 180.0
-        phase[i + 1 :] += step
-    return phase
+    """Phase [deg] of a real (undamped) transfer function as the light-damping limit
+    (:func:`trackdecay.plotting.phase_deg`, the rule the command line uses too)."""
+    return phase_deg(np.asarray(values).real)
 
 
-def _fig11(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+def _fig11(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
     _require(ds, ["damper_transfer"])
-    fig, axes = _grid(1, 2, width=11.0, height=4.2)
     h = ds.damper_transfer
+    n_lines = h.sizes["stage"] * h.sizes["damping"]
+    fig, axes = _grid(1, 2, width=11.0, height=4.2, legend_rows=_legend_rows(n_lines, 4))
     f = ds["frequency"].values
     rows: dict[str, Any] = {"frequency_hz": f}
     for s, stage in enumerate(h["stage"].values):
         for d, damping in enumerate(h["damping"].values):
             v = h.sel(stage=stage, damping=damping).values
-            label = f"$H_{stage}$, {damping}"
-            kw = {"color": COLOURS[s], "ls": LINESTYLES[d]}
-            axes[0, 0].semilogy(f, np.abs(v), label=label, **kw)
-            if np.all(np.abs(v.imag) <= 1e-12 * np.abs(v)):
-                phase = _real_phase_deg(v)
-            else:
-                phase = np.degrees(np.unwrap(np.angle(v)))
+            label = f"H{str(stage).translate(str.maketrans('0123456789', '₀₁₂₃₄₅₆₇₈₉'))}, {damping}"
+            kw = {"color": _colour(s), "ls": LINESTYLES[d % len(LINESTYLES)]}
+            axes[0, 0].plot(f, np.abs(v), label=label, **kw)
+            phase = phase_deg(v)
             axes[0, 1].plot(f, phase, label=label, **kw)
             rows[f"h{stage}_{damping}_modulus"] = np.abs(v)
             rows[f"h{stage}_{damping}_phase_deg"] = phase
@@ -426,18 +546,21 @@ def _fig11(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
             ax.axvline(v, color="0.5", lw=0.8, ls="--")
         for v in anti:
             ax.axvline(v, color="0.5", lw=0.8, ls=":")
-        ax.set_xlabel("Frequency [Hz]")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.set_xlim(0, min(f.max(), 1500))
+        frequency_axis(ax, float(f.min()), float(f.max()), log=style.log_frequency)
+        ax.grid(True, which="major", alpha=0.3)
+    axes[0, 0].set_yscale("log")
+    log_axis_labels(axes[0, 0].yaxis)
     axes[0, 0].set_ylabel("Modulus [-]")
     axes[0, 1].set_ylabel("Phase [deg]")
     axes[0, 1].set_yticks(range(-360, 1, 45))
     _panel_title(axes[0, 0], 0, "modulus")
     _panel_title(axes[0, 1], 1, "phase")
-    axes[0, 0].legend(fontsize="small")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    _legend_below(fig, handles, labels, 4)
     text = ", ".join(f"{v:.0f}" for v in nat)
-    fig.suptitle(
-        f"Damper transfer functions $H_j = z_j/w$; resonances {text} Hz (dashed), "
+    _title(
+        fig,
+        f"Damper transfer functions Hⱼ = zⱼ/w; resonances {text} Hz (dashed), "
         f"anti-resonance {', '.join(f'{v:.0f}' for v in anti)} Hz (dotted)",
         fontsize="medium",
     )
@@ -454,33 +577,42 @@ def _by_position_pad(
     lines: Callable[[xr.Dataset], list[tuple[dict, str]]],
     title: str,
     tdr: bool,
+    style: PlotStyle,
 ) -> tuple[Any, pd.DataFrame]:
     _require(ds, [var], PAPER_DIMS)
     if ds.sizes["dampers"] < 2:
         raise NotApplicable("needs with and without dampers")
     bay = _bay_index(ds, bay_index)
     pads, positions = ds["pad"].values, ds["position"].values
-    fig, axes = _grid(len(positions), len(pads), height=3.6 if tdr else 3.4)
+    line_specs = lines(ds)
+    n_lines = len(line_specs)
+    fig, axes = _grid(
+        len(positions),
+        len(pads),
+        height=3.6 if tdr else 3.3,
+        axis=BAND_AXIS if tdr else FREQUENCY_AXIS,
+        legend_rows=_legend_rows(n_lines, 4),
+    )
     frames = []
     n = 0
     for i, pos in enumerate(positions):
         for j, pad in enumerate(pads):
             ax = axes[i, j]
-            for k, (sel, label) in enumerate(lines(ds)):
+            for k, (sel, label) in enumerate(line_specs):
                 sel = dict(sel)
                 sel_bay = sel.pop("bay", bay)
                 da = ds[var].sel(pad=pad, position=pos, bay=sel_bay, **sel)
-                y = da.values if tdr else np.abs(da.values)
-                x = ds["band"].values if tdr else ds["frequency"].values
-                n_lines = len(lines(ds))
-                style = {
-                    "color": COLOURS[k % 2 if n_lines > 2 else k],
-                    "ls": LINESTYLES[k // 2] if n_lines > 2 else "-",
+                style_kw = {
+                    "color": COLOURS[k % 2 if n_lines > 2 else k % len(COLOURS)],
+                    "ls": LINESTYLES[(k // 2) % len(LINESTYLES)] if n_lines > 2 else "-",
                 }
                 if tdr:
-                    ax.plot(x, y, marker="o", ms=3.5, label=label, **style)
+                    ax.plot(
+                        ds["band"].values, da.values, marker="o", ms=3.5, label=label, **style_kw
+                    )
                 else:
-                    ax.plot(x, y, lw=1.1, label=label, **style)
+                    y = receptance_magnitude(da.values, style.receptance_db)
+                    ax.plot(ds["frequency"].values, y, lw=1.1, label=label, **style_kw)
                 frame = (_tidy(da, "tdr_db_per_m") if tdr else _receptance_frame(da)).assign(
                     pad=pad, position=pos, bay=sel_bay, **sel
                 )
@@ -488,11 +620,12 @@ def _by_position_pad(
             if tdr:
                 _tdr_axes(ax, ds["band"].values)
             else:
-                _log_receptance_axes(ax)
+                _receptance_axes(ax, ds, style)
             _panel_title(ax, n, f"{position_text(pos)}, {_pad_label(ds, pad)}")
-            ax.legend(fontsize="x-small")
             n += 1
-    fig.suptitle(title.format(bay=bay))
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    _legend_below(fig, handles, labels, 4)
+    _title(fig, title.format(bay=bay))
     frame = pd.concat(frames, ignore_index=True)
     return fig, frame
 
@@ -521,18 +654,22 @@ def _two_bays(ds: xr.Dataset) -> list[tuple[dict, str]]:
     ]
 
 
-def _fig12_13(bay_index: int) -> Callable[[xr.Dataset], tuple[Any, pd.DataFrame]]:
-    return lambda ds: _by_position_pad(
-        ds,
-        "receptance",
-        bay_index,
-        _without_with,
-        "Point receptance without / with dampers, sleeper bay {bay:g} m",
-        tdr=False,
-    )
+def _fig12_13(bay_index: int) -> Callable[..., tuple[Any, pd.DataFrame]]:
+    def draw(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
+        return _by_position_pad(
+            ds,
+            "receptance",
+            bay_index,
+            _without_with,
+            "Point receptance without / with dampers, sleeper bay {bay:g} m",
+            tdr=False,
+            style=style,
+        )
+
+    return draw
 
 
-def _fig14(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+def _fig14(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
     return _by_position_pad(
         ds,
         "tdr",
@@ -540,10 +677,11 @@ def _fig14(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
         _without_with,
         "Track decay rate without / with dampers, sleeper bay {bay:g} m",
         tdr=True,
+        style=style,
     )
 
 
-def _fig15(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+def _fig15(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
     _require(ds, ["tdr"], PAPER_DIMS)
     ballast = _ballast_label(ds, ds["ballast"].values[0])
     return _by_position_pad(
@@ -555,6 +693,7 @@ def _fig15(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
         + " vs ".join(f"{b:g}" for b in ds["bay"].values)
         + f" m, {ballast}",
         tdr=True,
+        style=style,
     )
 
 
@@ -572,11 +711,18 @@ def _band_average(ds: xr.Dataset, da: xr.DataArray) -> xr.DataArray:
     return xr.concat(parts, dim=ds["band"])
 
 
-def _floquet(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+def _floquet(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
     _require(ds, ["tdr", "principal_decay_rate"], PAPER_DIMS)
     bay = _bay_index(ds, 0)
     pads, ballasts = ds["pad"].values, ds["ballast"].values
-    fig, axes = _grid(len(pads), len(ballasts), height=3.6)
+    n_lines = ds.sizes["dampers"] * (ds.sizes["position"] + 1)
+    fig, axes = _grid(
+        len(pads),
+        len(ballasts),
+        height=3.6,
+        axis=BAND_AXIS,
+        legend_rows=_legend_rows(n_lines, ds.sizes["position"] + 1),
+    )
     frames = []
     n = 0
     for i, pad in enumerate(pads):
@@ -586,22 +732,26 @@ def _floquet(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
             for k, dampers in enumerate(ds["dampers"].values):
                 tdr = ds["tdr"].sel(**sel, dampers=dampers)
                 floquet = _band_average(ds, ds["principal_decay_rate"].sel(**sel, dampers=dampers))
+                # colour: dampers; marker and line style: force position; the Floquet wave a
+                # broad translucent line without markers
                 for pos_k, pos in enumerate(ds["position"].values):
                     ax.plot(
                         ds["band"],
                         tdr.sel(position=pos),
-                        marker="o",
-                        ms=3,
-                        color=COLOURS[k],
-                        ls=LINESTYLES[1 + pos_k],
+                        marker=MARKERS[pos_k % len(MARKERS)],
+                        ms=3.5,
+                        color=_colour(k),
+                        ls=LINESTYLES[pos_k % len(LINESTYLES)],
+                        lw=1.2,
                         label=f"TDR {position_text(str(pos))}, {dampers} dampers",
                     )
                 ax.plot(
                     ds["band"],
                     floquet,
-                    color=COLOURS[k],
-                    lw=2.2,
-                    alpha=0.6,
+                    color=_colour(k),
+                    lw=4,
+                    alpha=0.35,
+                    solid_capstyle="round",
                     label=f"principal Floquet wave, {dampers} dampers",
                 )
                 frame = tdr.to_dataframe(name="tdr_db_per_m").reset_index()[
@@ -618,10 +768,11 @@ def _floquet(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
             _panel_title(ax, n, f"{_pad_label(ds, pad)}, {_ballast_label(ds, ballast)}")
             n += 1
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=3, fontsize="small")
-    fig.suptitle(
+    _legend_below(fig, handles, labels, ds.sizes["position"] + 1)
+    _title(
+        fig,
         f"TDR and band-averaged decay 8.686 Re(μ)/L of the principal "
-        f"Floquet wave, sleeper bay {bay:g} m"
+        f"Floquet wave, sleeper bay {bay:g} m",
     )
     return fig, pd.concat(frames, ignore_index=True)
 
@@ -653,29 +804,41 @@ def _scenario_labels(da: xr.DataArray, skip: Sequence[str]) -> list[tuple[dict, 
     return out
 
 
-def _generic(var: str, tdr: bool) -> Callable[[xr.Dataset], tuple[Any, pd.DataFrame]]:
-    def draw(ds: xr.Dataset) -> tuple[Any, pd.DataFrame]:
+def _generic(var: str, tdr: bool) -> Callable[..., tuple[Any, pd.DataFrame]]:
+    def draw(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
         _require(ds, [var], ["position"])
         if all(d in ds.dims for d in PAPER_DIMS):
             raise NotApplicable("the paper's figures cover this grid")
         positions = ds["position"].values
-        fig, axes = _grid(1, len(positions), height=4.4)
         skip = ("position", "band" if tdr else "frequency")
+        scenarios = _scenario_labels(ds[var], skip)
+        ncols_legend = 3
+        fig, axes = _grid(
+            1,
+            len(positions),
+            height=4.4,
+            axis=BAND_AXIS if tdr else FREQUENCY_AXIS,
+            legend_rows=_legend_rows(len(scenarios), ncols_legend) if scenarios[0][1] else 0,
+            header=0.1,
+        )
         for i, pos in enumerate(positions):
             ax = axes[0, i]
-            for k, (sel, label) in enumerate(_scenario_labels(ds[var], skip)):
+            for k, (sel, label) in enumerate(scenarios):
                 da = ds[var].sel(position=pos, **sel)
-                kw = {"color": COLOURS[k % len(COLOURS)], "ls": LINESTYLES[(k // 6) % 4]}
+                kw = {"color": _colour(k), "ls": LINESTYLES[(k // len(COLOURS)) % 4]}
                 if tdr:
-                    ax.plot(ds["band"], da, marker="o", ms=3, label=label, **kw)
+                    ax.plot(ds["band"], da, marker="o", ms=3, label=label or None, **kw)
                 else:
-                    ax.plot(ds["frequency"], np.abs(da), lw=1, label=label, **kw)
+                    y = receptance_magnitude(da.values, style.receptance_db)
+                    ax.plot(ds["frequency"].values, y, lw=1, label=label or None, **kw)
             if tdr:
                 _tdr_axes(ax, ds["band"].values)
             else:
-                _log_receptance_axes(ax)
+                _receptance_axes(ax, ds, style)
             _panel_title(ax, i, position_text(str(pos)))
-            ax.legend(fontsize="x-small")
+        if scenarios[0][1]:
+            handles, labels = axes[0, 0].get_legend_handles_labels()
+            _legend_below(fig, handles, labels, ncols_legend)
         frame = _tidy(ds[var], "tdr_db_per_m") if tdr else _receptance_frame(ds[var])
         return fig, frame
 

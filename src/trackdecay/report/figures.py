@@ -24,9 +24,9 @@ import xarray as xr
 
 from trackdecay.presets import BALLASTS, BAYS, PADS
 from trackdecay.report.draw import (
-    LETTERS,
+    DEFAULT_STYLE,
     NotApplicable,
-    _ballast_label,
+    PlotStyle,
     _fig04,
     _fig05,
     _fig08,
@@ -36,15 +36,23 @@ from trackdecay.report.draw import (
     _fig15,
     _floquet,
     _generic,
-    _pad_label,
     _receptance_by_support,
     _supported_snapshots,
     _tdr_by_support,
     close,
+    panel_letter,
 )
 from trackdecay.study.settings import position_text
 
-__all__ = ["FIGURES", "Figure", "NotApplicable", "close", "is_reference"]
+__all__ = [
+    "DEFAULT_STYLE",
+    "FIGURES",
+    "Figure",
+    "NotApplicable",
+    "PlotStyle",
+    "close",
+    "is_reference",
+]
 
 
 @dataclass(frozen=True)
@@ -52,14 +60,32 @@ class Figure:
     """A figure of the report."""
 
     name: str
-    """File stem, e.g. ``"fig02"``."""
+    """Identifier and, on the reference grid, file stem, e.g. ``"fig02"``."""
     caption: Callable[[xr.Dataset], str]
     """What the drawn figure shows, derived from the Dataset (plain text)."""
-    draw: Callable[[xr.Dataset], tuple[Any, pd.DataFrame]]
+    draw: Callable[..., tuple[Any, pd.DataFrame]]
+    """``draw(ds, style)`` -> ``(figure, data)`` (:mod:`trackdecay.report.draw`)."""
     paper: str = ""
     """The paper's figure this reproduces on the reference grid, e.g. ``"Fig. 2"``."""
     paper_note: str = ""
     """A remark true only of the reference study, added to its caption."""
+    stem: Callable[[xr.Dataset], str] | str = ""
+    """File stem on a user's grid, named after what the figure shows (default: ``name``)."""
+    scope: str = "any"
+    """``"reference"``: drawn only on the reference grid; ``"user"``: only on other grids."""
+
+    def file_stem(self, ds: xr.Dataset) -> str:
+        """The file name (without suffix) of the figure drawn from ``ds``: the paper's
+        numbering on the reference grid, what it shows on a user's grid."""
+        if is_reference(ds) or not self.stem:
+            return self.name
+        return self.stem(ds) if callable(self.stem) else self.stem
+
+    def applies(self, ds: xr.Dataset) -> bool:
+        """Whether the figure belongs to the report of ``ds`` (its scope)."""
+        if self.scope == "any":
+            return True
+        return is_reference(ds) == (self.scope == "reference")
 
     def title(self, ds: xr.Dataset) -> str:
         """Caption of the figure drawn from ``ds``; names the paper's figure on the
@@ -113,9 +139,22 @@ def _and(items: Sequence[str]) -> str:
     return ", ".join(items[:-1]) + " and " + items[-1]
 
 
-def _plain(text: str) -> str:
-    """A panel label without matplotlib's TeX markup."""
-    return text.replace("$k_p$", "k_p").replace("$k_b$", "k_b")
+def _mn(value: float) -> str:
+    return f"{value / 1e6:g} MN/m"
+
+
+def _pad_label(ds: xr.Dataset, pad: Any) -> str:
+    """``k_p = 60 MN/m`` (or ``pad <label>``) for captions."""
+    if "pad_stiffness" in ds.coords:
+        return f"k_p = {_mn(float(ds.pad_stiffness.sel(pad=pad)))}"
+    return f"pad {pad}"
+
+
+def _ballast_label(ds: xr.Dataset, ballast: Any) -> str:
+    """``k_b = 40 MN/m`` (or ``ballast <label>``) for captions."""
+    if "ballast_stiffness" in ds.coords:
+        return f"k_b = {_mn(float(ds.ballast_stiffness.sel(ballast=ballast)))}"
+    return f"ballast {ballast}"
 
 
 def _count(n: int, noun: str) -> str:
@@ -172,14 +211,14 @@ def _support_panels(ds: xr.Dataset) -> str:
 def _position_pad_panels(ds: xr.Dataset) -> str:
     """The (position x pad) panels of Figs. 12-15, as drawn by :func:`_by_position_pad`."""
     panels = [
-        f"{position_text(str(pos))}, {_plain(_pad_label(ds, pad))}"
+        f"{position_text(str(pos))}, {_pad_label(ds, pad)}"
         for pos in ds["position"].values
         for pad in ds["pad"].values
     ]
     if len(panels) == 1:
         return f"one panel ({panels[0]})"
     if len(panels) <= 8:
-        return "panels " + "; ".join(f"({LETTERS[i]}) {t}" for i, t in enumerate(panels))
+        return "panels " + "; ".join(f"({panel_letter(i)}) {t}" for i, t in enumerate(panels))
     return (
         f"{_count(len(panels), 'panel')}: one row per force position "
         f"({_and([position_text(str(p)) for p in ds['position'].values])}), one column per "
@@ -243,9 +282,9 @@ def _snapshot_track(ds: xr.Dataset) -> str:
             if dim == "dampers":
                 continue
             if dim == "pad":
-                parts.append(_plain(_pad_label(ds, value)))
+                parts.append(_pad_label(ds, value))
             elif dim == "ballast":
-                parts.append(_plain(_ballast_label(ds, value)))
+                parts.append(_ballast_label(ds, value))
             elif dim == "bay":
                 parts.append(f"sleeper bay {float(value):g} m")
             else:
@@ -258,9 +297,13 @@ def _snapshot_track(ds: xr.Dataset) -> str:
     return ", ".join(parts)
 
 
-def _snapshot_caption(frequencies: Sequence[float]) -> Callable[[xr.Dataset], str]:
+def _snapshot_caption(frequencies: Sequence[float] | None) -> Callable[[xr.Dataset], str]:
+    """Caption of the snapshots at ``frequencies`` (``None``: all those computed)."""
+
     def caption(ds: xr.Dataset) -> str:
-        available = [f for f in frequencies if f in ds["wave_frequency"].values]
+        computed = [float(f) for f in ds["wave_frequency"].values]
+        wanted = computed if frequencies is None else frequencies
+        available = [f for f in wanted if f in computed]
         track = _snapshot_track(ds)
         on = f" ({track})" if track else ""
         return (
@@ -314,7 +357,7 @@ def _fig14_caption(ds: xr.Dataset) -> str:
 
 def _fig15_caption(ds: xr.Dataset) -> str:
     bays = " vs ".join(f"{float(b):g}" for b in ds["bay"].values)
-    ballast = _plain(_ballast_label(ds, ds["ballast"].values[0]))
+    ballast = _ballast_label(ds, ds["ballast"].values[0])
     return f"TDR with dampers, sleeper bay {bays} m, {ballast}: {_position_pad_panels(ds)}"
 
 
@@ -333,16 +376,41 @@ def _generic_caption(what: str) -> Callable[[xr.Dataset], str]:
     )
 
 
+def _bay_stem(prefix: str, index: int) -> Callable[[xr.Dataset], str]:
+    """``<prefix>_bay600mm``: the figure of the grid's bay ``index``."""
+
+    def stem(ds: xr.Dataset) -> str:
+        bays = _values(ds, "bay")
+        if index >= len(bays):
+            return f"{prefix}_bay{index + 1}"
+        return f"{prefix}_bay{float(bays[index]) * 1000:g}mm"
+
+    return stem
+
+
 FIGURES: tuple[Figure, ...] = (
-    Figure("fig02", _receptance_caption(0), _receptance_by_support(0), "Fig. 2"),
-    Figure("fig03", _receptance_caption(1), _receptance_by_support(1), "Fig. 3"),
-    Figure("fig04", _fig04_caption, _fig04, "Fig. 4"),
-    Figure("fig05", _fig05_caption, _fig05, "Fig. 5"),
+    Figure(
+        "fig02",
+        _receptance_caption(0),
+        _receptance_by_support(0),
+        "Fig. 2",
+        stem=_bay_stem("receptance", 0),
+    ),
+    Figure(
+        "fig03",
+        _receptance_caption(1),
+        _receptance_by_support(1),
+        "Fig. 3",
+        stem=_bay_stem("receptance", 1),
+    ),
+    Figure("fig04", _fig04_caption, _fig04, "Fig. 4", stem="free_rail_wavenumbers"),
+    Figure("fig05", _fig05_caption, _fig05, "Fig. 5", stem="free_rail_wave"),
     Figure(
         "fig06",
         _snapshot_caption((50.0, 110.0, 185.0, 600.0, 1135.0, 1500.0)),
         _supported_snapshots((50.0, 110.0, 185.0, 600.0, 1135.0, 1500.0), 2),
         "Fig. 6",
+        scope="reference",
     ),
     Figure(
         "fig07",
@@ -350,16 +418,36 @@ FIGURES: tuple[Figure, ...] = (
         _supported_snapshots((160.0, 200.0, 220.0, 240.0), 2),
         "Fig. 7",
         "between the anti-resonance and the high resonance",
+        scope="reference",
     ),
-    Figure("fig08", _fig08_caption, _fig08, "Fig. 8"),
-    Figure("fig09", _tdr_caption(0), _tdr_by_support(0), "Fig. 9"),
-    Figure("fig10", _tdr_caption(1), _tdr_by_support(1), "Fig. 10"),
-    Figure("fig11", _fig11_caption, _fig11, "Fig. 11"),
-    Figure("fig12", _fig12_caption(0), _fig12_13(0), "Fig. 12"),
-    Figure("fig13", _fig12_caption(1), _fig12_13(1), "Fig. 13"),
-    Figure("fig14", _fig14_caption, _fig14, "Fig. 14"),
-    Figure("fig15", _fig15_caption, _fig15, "Fig. 15"),
-    Figure("floquet", _floquet_caption, _floquet),
+    Figure(
+        "supported_waves",
+        _snapshot_caption(None),
+        _supported_snapshots(None, 2),
+        stem="supported_rail_waves",
+        scope="user",
+    ),
+    Figure("fig08", _fig08_caption, _fig08, "Fig. 8", stem="wave_regimes"),
+    Figure("fig09", _tdr_caption(0), _tdr_by_support(0), "Fig. 9", stem=_bay_stem("tdr", 0)),
+    Figure("fig10", _tdr_caption(1), _tdr_by_support(1), "Fig. 10", stem=_bay_stem("tdr", 1)),
+    Figure("fig11", _fig11_caption, _fig11, "Fig. 11", stem="damper_transfer"),
+    Figure(
+        "fig12",
+        _fig12_caption(0),
+        _fig12_13(0),
+        "Fig. 12",
+        stem=_bay_stem("receptance_dampers", 0),
+    ),
+    Figure(
+        "fig13",
+        _fig12_caption(1),
+        _fig12_13(1),
+        "Fig. 13",
+        stem=_bay_stem("receptance_dampers", 1),
+    ),
+    Figure("fig14", _fig14_caption, _fig14, "Fig. 14", stem=_bay_stem("tdr_dampers", 0)),
+    Figure("fig15", _fig15_caption, _fig15, "Fig. 15", stem="tdr_dampers_two_bays"),
+    Figure("floquet", _floquet_caption, _floquet, stem=_bay_stem("tdr_floquet", 0)),
     Figure("receptance", _generic_caption("Point receptance"), _generic("receptance", False)),
     Figure("tdr", _generic_caption("Track decay rate"), _generic("tdr", True)),
 )

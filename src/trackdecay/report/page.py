@@ -1,9 +1,12 @@
 """The report's page: its sections in Markdown and HTML, from a study Dataset (layer 3).
 
-:func:`compose` returns ``index.md`` and the body of ``index.html``: the heading and
-contents, then one function per section (summary, parameters, numerical settings, tables,
-figures, the choices made, extra notes). Each section function returns its Markdown and its
-HTML, so the two pages always hold the same sections in the same order.
+:func:`compose` returns ``index.md`` and the body of ``index.html``: the heading and a table
+of contents (every section, table and figure linked), then one function per section
+(summary, parameters, numerical settings, tables, the paper's numbers beside ours on the
+reference study, figures, the choices made, extra notes). Each section function returns its
+Markdown and its HTML, so the two pages always hold the same sections in the same order;
+every heading carries an anchor (``#tables``, ``#table-damper_effect``, ``#fig-fig14``) and
+a link back to the contents.
 """
 
 from __future__ import annotations
@@ -11,21 +14,49 @@ from __future__ import annotations
 import json
 from collections.abc import Sequence
 from html import escape
-from typing import Any
+from typing import Any, NamedTuple
 
 import pandas as pd  # type: ignore[import-untyped]
 import xarray as xr
 
 from trackdecay.report import tables
 
-__all__ = ["Block", "Note", "compose", "parameter_tables", "track_quantities"]
+__all__ = [
+    "Block",
+    "FigureEntry",
+    "Note",
+    "compose",
+    "parameter_tables",
+    "track_quantities",
+]
 
 #: An extra section: ``(heading, Markdown text)``.
 Note = tuple[str, str]
-#: A table of the report: ``(file stem, heading, frame, digits)``.
-Block = tuple[str, str, pd.DataFrame, int]
 #: Markdown and HTML of one section.
 Section = tuple[str, str]
+#: Tables whose rows compare with the paper: a section of their own.
+PAPER_TABLES = ("paper_main_frequencies", "paper_pinned_pinned", "paper_damper_effect")
+
+
+class Block(NamedTuple):
+    """A table of the report."""
+
+    name: str
+    """File stem in ``tables/`` and anchor ``#table-<name>``."""
+    heading: str
+    frame: pd.DataFrame
+    digits: int
+    """Decimals of the numbers shown."""
+    note: str = ""
+    """A sentence under the heading (Markdown, inline code only)."""
+
+
+class FigureEntry(NamedTuple):
+    """A figure of the report: its file stem, caption and the formats written."""
+
+    stem: str
+    caption: str
+    formats: tuple[str, ...] = ("png",)
 
 
 def _html_text(text: str) -> str:
@@ -112,7 +143,7 @@ def parameter_tables(ds: xr.Dataset) -> tuple[pd.DataFrame, pd.DataFrame]:
 def compose(
     ds: xr.Dataset,
     blocks: Sequence[Block],
-    figure_entries: Sequence[tuple[str, str]],
+    figure_entries: Sequence[FigureEntry],
     notes: Sequence[Note],
 ) -> tuple[str, str]:
     """The report of ``ds`` as Markdown and as the body of an HTML page.
@@ -123,7 +154,7 @@ def compose(
         The study.
     blocks : sequence of Block
         The tables written (see :func:`trackdecay.report.write_report`).
-    figure_entries : sequence of (name, caption)
+    figure_entries : sequence of FigureEntry
         The figures drawn, in report order.
     notes : sequence of Note
         Extra sections, last.
@@ -140,12 +171,42 @@ def compose(
     choices_heading = (
         "Choices left open by the paper" if is_reference(ds) else "Modelling and numerical choices"
     )
+    plain = [b for b in blocks if b.name not in PAPER_TABLES]
+    paper = [b for b in blocks if b.name in PAPER_TABLES]
+    # (anchor, heading, sub-entries (anchor, text)) of the table of contents
+    contents: list[tuple[str, str, list[tuple[str, str]]]] = [
+        ("summary", "Summary", []),
+        ("parameters", "Parameters", []),
+        ("settings", "Numerical settings", []),
+        ("tables", "Tables", [(f"table-{b.name}", b.heading) for b in plain]),
+    ]
+    if paper:
+        contents.append(
+            (
+                "paper",
+                "The paper's numbers beside ours",
+                [(f"table-{b.name}", b.heading) for b in paper],
+            )
+        )
+    contents += [
+        (
+            "figures",
+            "Figures",
+            [(f"fig-{e.stem}", _short_caption(e.caption)) for e in figure_entries],
+        ),
+        ("choices", choices_heading, []),
+        *((f"note{i}", heading, []) for i, (heading, _) in enumerate(notes)),
+    ]
     sections = [
-        _heading(ds, choices_heading, notes),
+        _heading(ds, contents),
         _summary(ds, blocks),
         _parameters(ds),
         _settings(ds),
-        _tables(blocks),
+        _tables(plain, "tables", "Tables"),
+    ]
+    if paper:
+        sections.append(_tables(paper, "paper", "The paper's numbers beside ours"))
+    sections += [
         _figures(figure_entries),
         _choices(ds, choices_heading),
         *(_note(i, heading, text) for i, (heading, text) in enumerate(notes)),
@@ -155,36 +216,55 @@ def compose(
     return md, html
 
 
-def _heading(ds: xr.Dataset, choices_heading: str, notes: Sequence[Note]) -> Section:
+def _short_caption(caption: str) -> str:
+    """The caption up to its first colon: ``Fig. 2 of the paper``, ``TDR without dampers``."""
+    head = caption.split(": ", 1)[0]
+    return head if len(head) <= 90 else head[:87] + "..."
+
+
+def _h2(anchor: str, text: str) -> str:
+    """A section heading with its anchor link and a link back to the contents."""
+    return (
+        f'<h2 id="{anchor}">{escape(text)} <a class="anchor" href="#{anchor}" '
+        f'aria-label="link to this section">#</a><a class="top" href="#contents">contents</a></h2>'
+    )
+
+
+def _heading(ds: xr.Dataset, contents: Sequence[tuple[str, str, list[tuple[str, str]]]]) -> Section:
     title = ds.attrs.get("title", "Track decay study")
     version = ds.attrs.get("trackdecay_version", "")
-    toc = ["summary", "parameters", "settings", "tables", "figures", "choices"] + [
-        f"note{i}" for i in range(len(notes))
-    ]
-    names = [
-        "Summary",
-        "Parameters",
-        "Numerical settings",
-        "Tables",
-        "Figures",
-        choices_heading,
-    ] + [h for h, _ in notes]
+    items = []
+    md_items = []
+    for anchor, name, subs in contents:
+        sub_html = ""
+        if subs:
+            sub_html = (
+                "<ul>"
+                + "".join(f'<li><a href="#{a}">{escape(t)}</a></li>' for a, t in subs)
+                + "</ul>"
+            )
+        items.append(f'<li><a href="#{anchor}">{escape(name)}</a>{sub_html}</li>')
+        md_items.append(f"- [{name}](#{anchor})")
+        md_items += [f"  - [{t}](#{a})" for a, t in subs]
     html = (
         f"<h1>{escape(title)}</h1><p class='sub'>Generated by trackdecay {escape(version)}. "
         "Tables as CSV in <code>tables/</code>, the data of every figure in "
         "<code>data/</code>.</p>\n"
-        "<nav><ul>"
-        + "".join(
-            f'<li><a href="#{a}">{escape(n)}</a></li>' for a, n in zip(toc, names, strict=True)
-        )
+        '<nav id="contents" aria-label="contents"><h2 class="toc">Contents</h2><ul>'
+        + "".join(items)
         + "</ul></nav>"
     )
-    return f"# {title}\n\nGenerated by trackdecay {version}.", html
+    md = f"# {title}\n\nGenerated by trackdecay {version}.\n\n## Contents\n\n" + "\n".join(md_items)
+    return md, html
+
+
+def _md_h2(anchor: str, text: str) -> str:
+    return f'<a id="{anchor}"></a>\n\n## {text}'
 
 
 def _summary(ds: xr.Dataset, blocks: Sequence[Block]) -> Section:
     summary: list[str] = []
-    effect = next((f for n, _, f, _ in blocks if n == "damper_effect"), None)
+    effect = next((b.frame for b in blocks if b.name == "damper_effect"), None)
     if effect is not None:
         summary = tables.damper_summary(effect)
     nat = json.loads(ds.attrs.get("damper_natural_frequencies_hz", "[]"))
@@ -197,9 +277,12 @@ def _summary(ds: xr.Dataset, blocks: Sequence[Block]) -> Section:
             + " Hz; anti-resonance of the first "
             "mass " + ", ".join(f"{v:.1f}" for v in anti) + " Hz.",
         )
-    md = "## Summary\n\n" + "\n".join(f"- {s}" for s in summary)
+    if not summary:
+        summary = ["Tables and figures below; no damper comparison in this study."]
+    md = _md_h2("summary", "Summary") + "\n\n" + "\n".join(f"- {s}" for s in summary)
     html = (
-        '<h2 id="summary">Summary</h2><ul>'
+        _h2("summary", "Summary")
+        + "<ul>"
         + "".join(f"<li>{_html_text(s)}</li>" for s in summary)
         + "</ul>"
     )
@@ -209,13 +292,15 @@ def _summary(ds: xr.Dataset, blocks: Sequence[Block]) -> Section:
 def _parameters(ds: xr.Dataset) -> Section:
     common, varying = parameter_tables(ds)
     md = (
-        "## Parameters\n\nCommon to every scenario:\n\n"
+        _md_h2("parameters", "Parameters")
+        + "\n\nCommon to every scenario:\n\n"
         + tables.markdown(common)
         + "\n\nScenario grid (every combination is computed):\n\n"
         + tables.markdown(varying)
     )
     html = (
-        '<h2 id="parameters">Parameters</h2><p>Common to every scenario:</p>'
+        _h2("parameters", "Parameters")
+        + "<p>Common to every scenario:</p>"
         + tables.html(common)
         + "<p>Scenario grid (every combination is computed):</p>"
         + tables.html(varying)
@@ -239,38 +324,55 @@ def _settings(ds: xr.Dataset) -> Section:
         ("positions", ", ".join(settings.get("positions", []))),
     ]
     frame = pd.DataFrame(rows, columns=["setting", "value"])
-    md = "## Numerical settings\n\n" + tables.markdown(frame)
-    return md, '<h2 id="settings">Numerical settings</h2>' + tables.html(frame)
+    md = _md_h2("settings", "Numerical settings") + "\n\n" + tables.markdown(frame)
+    return md, _h2("settings", "Numerical settings") + tables.html(frame)
 
 
-def _tables(blocks: Sequence[Block]) -> Section:
-    md = ["## Tables"]
-    html = ['<h2 id="tables">Tables</h2>']
-    for name, heading, frame, digits in blocks:
-        if name == "damper_effect":  # the full band list stays in the CSV
-            frame = frame.drop(columns=["bands_raised"])
+def _tables(blocks: Sequence[Block], anchor: str, heading: str) -> Section:
+    md = [_md_h2(anchor, heading)]
+    html = [_h2(anchor, heading)]
+    for block in blocks:
+        frame = block.frame
+        if block.name == "damper_effect":  # the full band list stays in the CSV
+            frame = frame.drop(columns=["bands_raised", "raise_criterion"], errors="ignore")
+        note_md = f"{block.note}\n\n" if block.note else ""
+        note_html = f"<p>{_html_text(block.note)}</p>" if block.note else ""
         md.append(
-            f"### {heading}\n\nFile: `tables/{name}.csv`\n\n" + tables.markdown(frame, digits)
+            f'<a id="table-{block.name}"></a>\n\n### {block.heading}\n\n{note_md}'
+            f"File: `tables/{block.name}.csv`\n\n" + tables.markdown(frame, block.digits)
         )
         html.append(
-            f"<h3>{escape(heading)}</h3><p>File: <code>tables/{name}.csv</code></p>"
-            + tables.html(frame, digits)
+            f'<h3 id="table-{block.name}">{escape(block.heading)}</h3>{note_html}'
+            f"<p class='file'>File: <code>tables/{block.name}.csv</code></p>"
+            + tables.html(frame, block.digits)
         )
     return "\n\n".join(md), "\n".join(html)
 
 
-def _figures(figure_entries: Sequence[tuple[str, str]]) -> Section:
-    md = ["## Figures"]
-    html = ['<h2 id="figures">Figures</h2>']
-    for name, caption in figure_entries:
+def _figures(figure_entries: Sequence[FigureEntry]) -> Section:
+    md = [_md_h2("figures", "Figures")]
+    html = [_h2("figures", "Figures")]
+    if figure_entries:
+        html.append(
+            "<p class='hint'>On a narrow screen a figure scrolls sideways; tap it for the "
+            "full-size image.</p>"
+        )
+    for entry in figure_entries:
+        stem, caption = entry.stem, entry.caption
+        shown = "png" if "png" in entry.formats else entry.formats[0]
+        others = [f for f in entry.formats if f != shown]
+        extra_md = "".join(f", {f.upper()}: `figures/{stem}.{f}`" for f in others)
+        extra_html = "".join(f', <a href="figures/{stem}.{f}">{f.upper()}</a>' for f in others)
         md.append(
-            f"![{caption}](figures/{name}.png)\n\n*{caption}* "
-            f"(data: `data/{name}.csv`, vector: `figures/{name}.svg`)"
+            f'<a id="fig-{stem}"></a>\n\n![{caption}](figures/{stem}.{shown})\n\n*{caption}* '
+            f"(data: `data/{stem}.csv`{extra_md})"
         )
         html.append(
-            f'<figure id="{name}"><a href="figures/{name}.svg"><img src="figures/{name}.png" '
-            f'alt="{escape(caption)}" loading="lazy"></a><figcaption>{escape(caption)} - data: '
-            f'<a href="data/{name}.csv">data/{name}.csv</a></figcaption></figure>'
+            f'<figure id="fig-{stem}"><div class="figure-wrap"><a href="figures/{stem}.{shown}">'
+            f'<img src="figures/{stem}.{shown}" alt="{escape(caption)}" loading="lazy"></a></div>'
+            f"<figcaption>{escape(caption)} "
+            f'<a class="anchor" href="#fig-{stem}" aria-label="link to this figure">#</a> - data: '
+            f'<a href="data/{stem}.csv">data/{stem}.csv</a>{extra_html}</figcaption></figure>'
         )
     return "\n\n".join(md), "\n".join(html)
 
@@ -278,8 +380,8 @@ def _figures(figure_entries: Sequence[tuple[str, str]]) -> Section:
 def _choices(ds: xr.Dataset, heading: str) -> Section:
     choices = json.loads(ds.attrs.get("choices", "[]"))
     frame = pd.DataFrame(choices, columns=["question", "choice", "reason"])
-    md = f"## {heading}\n\n" + tables.markdown(frame)
-    return md, f'<h2 id="choices">{escape(heading)}</h2>' + tables.html(frame)
+    md = _md_h2("choices", heading) + "\n\n" + tables.markdown(frame)
+    return md, _h2("choices", heading) + tables.html(frame)
 
 
 def _note(i: int, heading: str, text: str) -> Section:
@@ -289,5 +391,5 @@ def _note(i: int, heading: str, text: str) -> Section:
         if items
         else f"<p>{_html_text(text)}</p>"
     )
-    md = f"## {heading}\n\n{text}"
-    return md, f'<h2 id="note{i}">{escape(heading)}</h2><div class="note">{body}</div>'
+    md = _md_h2(f"note{i}", heading) + f"\n\n{text}"
+    return md, _h2(f"note{i}", heading) + f'<div class="note">{body}</div>'

@@ -66,7 +66,8 @@ Stable interface (other commands code against it)
     ``main_frequency``        (*G, feature)              float [Hz]     light-damping values of
                               the bare track (dampers removed; identical along ``dampers``)
     ``damped_main_frequency`` (*G, position, damped_feature) float [Hz] extrema of the damped
-                              curve of the bare track (NaN where the extremum vanished)
+                              curve of each scenario's own track, with its dampers where
+                              it has them (NaN where the extremum vanished)
     ``wave_regime``           (*G, frequency)            int8   1 = propagative (pass band),
                               0 = standing/attenuated (stop band), bare undamped track
     ``free_wavenumber``       (wave, frequency)          complex [1/m]  free rail, eta = 0

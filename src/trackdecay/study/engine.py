@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import re
+from collections.abc import Sequence
 from typing import Any
 
 import xarray as xr
@@ -93,7 +94,7 @@ def study_attrs(run: StudyRun, title: str) -> dict[str, Any]:
                 for k in keys
             ]
         ),
-        "choices": json.dumps(study_choices(settings)),
+        "choices": json.dumps(study_choices(settings, run.tracks)),
     }
     damper = next((t.damper for t in run.tracks if t.damper is not None), None)
     if damper is not None:
@@ -122,77 +123,135 @@ def _describe_solvers(solvers: set[str]) -> str:
     return "; ".join(parts)
 
 
-def study_choices(settings: StudySettings) -> list[dict[str, str]]:
-    """Every numerical choice the reference paper leaves open, and how it is made here.
+def study_choices(settings: StudySettings, tracks: Sequence[Track] = ()) -> list[dict[str, str]]:
+    """Every numerical choice the reference paper leaves open, and how it is made here, for
+    the outputs ``settings`` asks for.
+
+    Parameters
+    ----------
+    settings : StudySettings
+    tracks : sequence of Track
+        The study's tracks (their rail loss factors are stated in the light-damping choice).
 
     Returns
     -------
     list of dict
         ``{"question", "choice", "reason"}`` each (the report's table of choices).
     """
+    choices = _all_choices(settings, tracks)
+    asked = {o.name for o in selected(settings.outputs)}
+    return [c for output, c in choices if output is None or output in asked]
+
+
+def _rail_loss_text(tracks: Sequence[Track]) -> str:
+    values = sorted({float(t.rail.loss_factor) for t in tracks})
+    if not values:
+        return "the rail's loss factor kept"
+    return f"rail loss factor {' / '.join(f'{v:g}' for v in values)} kept"
+
+
+def _all_choices(
+    settings: StudySettings, tracks: Sequence[Track]
+) -> list[tuple[str | None, dict[str, str]]]:
+    """``(output it belongs to or None, choice)`` for every choice."""
     solver = (
         "exact infinite periodic (Floquet) solution: no truncation, no reflections"
         if settings.method in (None, "periodic")
         else "truncated Green's-function model (the paper's method), N chosen per frequency "
         "from a 1 % estimated truncation error, N = 2 (extent + 40 bays) + 1 for TDR fields"
     )
-    return [
-        {
-            "question": "Solver and number of supports",
-            "choice": solver,
-            "reason": "the paper's truncated model reflects waves at the ends of the supported "
-            "zone; the exact periodic solution removes that error (periodic.md)",
-        },
-        {
-            "question": "TDR partition: which side, how far",
-            "choice": "one side of the force, x_i = x_F + i L/32, "
-            f"{settings.partition_extent_bays:g} bays",
-            "reason": "the paper's sum runs over one side; both force positions are symmetry "
-            "points; one side gives 8.686 beta for a single wave. Extent: " + CONVERGENCE_NOTE,
-        },
-        {
-            "question": "Frequency points per band (N_f)",
-            "choice": f"N_f = {settings.points_per_band} trapezoid sub-intervals per band, "
-            "nodes at the band edges",
-            "reason": CONVERGENCE_NOTE,
-        },
-        {
-            "question": "Band edges",
-            "choice": "IEC 61260-1 base-10 exact mid-band frequencies, edges f_m 10^(-+1/20)",
-            "reason": "standards.md; labels are the nominal frequencies 100-2000 Hz",
-        },
-        {
-            "question": "TDR sum weights",
-            "choice": f"'{settings.tdr_weights}' (dx for every point as the paper writes it)"
-            if settings.tdr_weights == "paper"
-            else "'trapezoid' (dx/2 at the force point)",
-            "reason": "the paper's left Riemann sum is low by about beta dx (0.5 % at 5 dB/m)",
-        },
-        {
-            "question": "Main frequencies: which curve and which damping",
-            "choice": "light damping (pad, ballast loss factors 0, rail 0.01 kept); low and high "
-            "resonance = two highest mid-span peaks, anti-resonance = deepest dip between them "
-            "per position, pinned-pinned = most prominent mid-span peak above the high "
-            "resonance; the damped curve's extrema reported separately",
-            "reason": "model.md §9; checked against the simply supported span and the Floquet "
-            "band edges",
-        },
-        {
-            "question": "Wave regimes (Fig. 8)",
-            "choice": "pass/stop bands of the undamped track from the Floquet propagation constant",
-            "reason": "model.md §10: computed, not typed in",
-        },
-        {
-            "question": "Undamped supported-rail snapshots (Figs. 6-7)",
-            "choice": "all loss factors exactly 0 (periodic solver); with the truncated solver "
-            f"the rail keeps {SNAPSHOT_RAIL_LOSS:g}",
-            "reason": "the spec asks for no damping; the Floquet solution picks the outgoing "
-            "wave of a pass band by its power flow, while a finite supported zone needs a "
-            "trace of damping against end reflections",
-        },
-        {
-            "question": "Period in the snapshots",
-            "choice": "T = 2 pi / omega, t = j T/12, j = 0..6",
-            "reason": "the paper prints T = omega / 2 pi, a slip",
-        },
+    rows: list[tuple[str | None, dict[str, str]]] = [
+        (
+            None,
+            {
+                "question": "Solver and number of supports",
+                "choice": solver,
+                "reason": "the paper's truncated model reflects waves at the ends of the "
+                "supported zone; the exact periodic solution removes that error (periodic.md)",
+            },
+        ),
+        (
+            "tdr",
+            {
+                "question": "TDR partition: which side, how far",
+                "choice": "one side of the force, x_i = x_F + i L/32, "
+                f"{settings.partition_extent_bays:g} bays",
+                "reason": "the paper's sum runs over one side; both force positions are "
+                "symmetry points; one side gives 8.686 beta for a single wave. Extent: "
+                + CONVERGENCE_NOTE,
+            },
+        ),
+        (
+            "tdr",
+            {
+                "question": "Frequency points per band (N_f)",
+                "choice": f"N_f = {settings.points_per_band} trapezoid sub-intervals per band, "
+                "nodes at the band edges",
+                "reason": CONVERGENCE_NOTE,
+            },
+        ),
+        (
+            "tdr",
+            {
+                "question": "Band edges",
+                "choice": "IEC 61260-1 base-10 exact mid-band frequencies, edges f_m 10^(-+1/20)"
+                if settings.band_base == 10
+                else "IEC 61260-1 base-2 one-third octaves",
+                "reason": "standards.md; labels are the nominal frequencies "
+                f"{settings.band_min:g}-{settings.band_max:g} Hz",
+            },
+        ),
+        (
+            "tdr",
+            {
+                "question": "TDR sum weights",
+                "choice": f"'{settings.tdr_weights}' (dx for every point as the paper writes it)"
+                if settings.tdr_weights == "paper"
+                else "'trapezoid' (dx/2 at the force point)",
+                "reason": "the paper's left Riemann sum is low by about beta dx (0.5 % at 5 dB/m)",
+            },
+        ),
+        (
+            "main_frequencies",
+            {
+                "question": "Main frequencies: which curve and which damping",
+                "choice": "light damping of the bare track (dampers removed; pad, ballast and "
+                f"sleeper loss factors 0, {_rail_loss_text(tracks)}); low and high "
+                "resonance = two highest mid-span peaks, anti-resonance = deepest dip between "
+                "them per position, pinned-pinned = most prominent mid-span peak above the "
+                "high resonance; the extrema of each scenario's damped curve (with its "
+                "dampers) reported separately",
+                "reason": "model.md §9; checked against the simply supported span and the "
+                "Floquet band edges",
+            },
+        ),
+        (
+            "regimes",
+            {
+                "question": "Wave regimes",
+                "choice": "pass/stop bands of the undamped track from the Floquet propagation "
+                "constant",
+                "reason": "model.md §10: computed, not typed in",
+            },
+        ),
+        (
+            "waves",
+            {
+                "question": "Undamped supported-rail snapshots",
+                "choice": "all loss factors exactly 0 (periodic solver); with the truncated "
+                f"solver the rail keeps {SNAPSHOT_RAIL_LOSS:g}",
+                "reason": "the spec asks for no damping; the Floquet solution picks the outgoing "
+                "wave of a pass band by its power flow, while a finite supported zone needs a "
+                "trace of damping against end reflections",
+            },
+        ),
+        (
+            "waves",
+            {
+                "question": "Period in the snapshots",
+                "choice": "T = 2 pi / omega, t = j T/12, j = 0..6",
+                "reason": "the paper prints T = omega / 2 pi, a slip",
+            },
+        ),
     ]
+    return rows

@@ -364,37 +364,34 @@ def _main_frequencies(run: StudyRun) -> None:
         "main_frequency",
         ("feature",),
         main,
-        {"units": "Hz", "long_name": "main frequencies, light damping, bare track"},
+        {
+            "units": "Hz",
+            "long_name": "main frequencies, light damping, bare track",
+            "comment": "the bare track's values (dampers removed), the same along dampers; "
+            "the extrema with the dampers are damped_main_frequency",
+        },
     )
     run.coords["feature"] = list(features.FEATURES)
-    # damped extrema of the bare track's curve: the receptance of a scenario whose own track
-    # is that bare track, computed here if the grid holds only tracks with dampers
-    own: dict[Track, int] = {}
-    for i, k in enumerate(run.keys):
-        if not run.grid.tracks[k].has_dampers:
-            own.setdefault(run.bare[k], i)
+    # extrema of each scenario's own damped curve (with its dampers, if any), next to its
+    # bare track's light-damping values: the dampers move them, or level them (NaN)
     assert run.receptance is not None  # "receptance" is required
     damped = np.full((len(run.keys), len(run.positions), len(features.DAMPED_FEATURES)), np.nan)
-    cache: dict[tuple[Track, str], NDArray[np.complex128]] = {}
     for i, key in enumerate(run.keys):
         for j, pos in enumerate(run.positions):
             if pos not in NAMED_POSITIONS:
                 continue  # the extrema are defined at mid-span and above a sleeper
-            track = run.bare[key]
-            if track in own:
-                curve = run.receptance[own[track], j]
-            else:
-                if (track, pos) not in cache:
-                    cache[(track, pos)] = receptance(
-                        track, frequency, as_position(pos), method=method
-                    ).values
-                curve = cache[(track, pos)]
-            damped[i, j] = features.damped_extrema(frequency, curve, light_of[track], pos)
+            light = light_of[run.bare[key]]
+            damped[i, j] = features.damped_extrema(frequency, run.receptance[i, j], light, pos)
     run.add_per_scenario(
         "damped_main_frequency",
         ("position", "damped_feature"),
         damped,
-        {"units": "Hz", "long_name": "extrema of the damped receptance, bare track"},
+        {
+            "units": "Hz",
+            "long_name": "extrema of the damped receptance of the scenario's track",
+            "comment": "with its dampers where it has them; NaN where the damping (or a "
+            "damper) removed the extremum",
+        },
     )
     run.coords["damped_feature"] = list(features.DAMPED_FEATURES)
 
