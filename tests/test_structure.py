@@ -102,8 +102,8 @@ def test_lower_layers_import_nothing_above_them() -> None:
 def test_nothing_below_the_command_line_imports_it() -> None:
     for path in PACKAGE.rglob("*.py"):
         rel = path.relative_to(PACKAGE)
-        if rel.parts[0] == "commands" or rel.name == "cli.py":
-            continue
+        if rel.parts[0] == "commands" or rel.name in ("cli.py", "__main__.py"):
+            continue  # the command line itself (``python -m trackdecay`` is cli.main)
         names = _imports(path, top_level_only=False)
         assert not any(n.startswith("trackdecay.commands") for n in names), rel
         assert "trackdecay.cli" not in names, rel

@@ -13,7 +13,7 @@ See :mod:`trackdecay.timoshenko` for the full statement, and ``docs/structure.md
 the package is laid out.
 """
 
-from __future__ import annotations
+from typing import Any
 
 from trackdecay._version import __version__
 from trackdecay.bands import third_octave_bands
@@ -92,9 +92,30 @@ __all__ = [
     "propagation",
     "rail",
     "receptance",
+    "read_study",
     "reference_track",
     "sleeper",
     "third_octave_bands",
     "track_decay_rate",
     "virtual_measurement",
 ]
+
+
+#: Names loaded on first use (their modules import xarray).
+_LAZY = {"read_study": "trackdecay.io.datasets"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'trackdecay' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    """The documented API (:data:`__all__`), not the modules imported on the way."""
+    return sorted(__all__)
+
+
+del Any

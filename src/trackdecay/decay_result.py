@@ -38,6 +38,8 @@ from trackdecay.response import (
 )
 
 if TYPE_CHECKING:
+    import pandas as pd  # type: ignore[import-untyped]
+    import xarray as xr
     from matplotlib.axes import Axes
 
 #: Partition step as a fraction of the sleeper bay (the paper: L/32).
@@ -107,18 +109,44 @@ class DecayRate:
         """Decay rate [dB/m] against band on log axes; returns the axes."""
         from trackdecay import plotting
 
-        ax = plotting.axes_or_new(ax)
-        kwargs.setdefault("label", self.label or self.position_label)
-        kwargs.setdefault("marker", "o")
-        ax.semilogy(self.band, self.values, **kwargs)
-        ax.set_xscale("log")
-        ax.set_xlabel("One-third-octave band [Hz]")
-        ax.set_ylabel("Track decay rate [dB/m]")
-        ax.set_xticks(self.band, [f"{b:g}" for b in self.band], rotation=90)
-        ax.minorticks_off()
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend()
-        return ax
+        return plotting.plot_decay_rate(self, ax=ax, **kwargs)
+
+    def to_xarray(self) -> xr.Dataset:
+        """The decay rate as a Dataset: ``tdr`` [dB/m] over ``band`` (nominal [Hz]) with the
+        band edges; position, settings and solver as attributes."""
+        import json
+
+        import xarray as xr
+
+        return xr.Dataset(
+            {"tdr": ("band", self.values, {"units": "dB/m", "long_name": "track decay rate"})},
+            coords={
+                "band": ("band", self.band, {"units": "Hz", "long_name": "nominal band"}),
+                "band_lower": ("band", self.lower, {"units": "Hz"}),
+                "band_upper": ("band", self.upper, {"units": "Hz"}),
+            },
+            attrs={
+                "position_m": float(self.position),
+                "position": self.position_label,
+                "settings": json.dumps(self.settings, default=str),
+                "solver": self.solver.describe(),
+                "label": self.label,
+            },
+        )
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """One row per band: index ``band_hz``; columns ``band_lower_hz``,
+        ``band_upper_hz``, ``tdr_db_per_m`` (the CSV of ``trackdecay tdr``)."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                "band_lower_hz": self.lower,
+                "band_upper_hz": self.upper,
+                "tdr_db_per_m": self.values,
+            },
+            index=pd.Index(self.band, name="band_hz"),
+        )
 
 
 _MU_CACHE: dict[tuple[Track, bytes], NDArray[np.complex128]] = {}

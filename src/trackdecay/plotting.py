@@ -46,6 +46,7 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
+    from trackdecay.decay_result import DecayRate
     from trackdecay.propagation import Propagation
     from trackdecay.response import Receptance, WaveField
 
@@ -258,6 +259,18 @@ def plot_receptance(
     if positive.size:
         frequency_axis(ax, float(positive.min()), float(f.max()), log=log_frequency)
     receptance_axis(ax, db)
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_decay_rate(result: DecayRate, ax: Axes | None = None, **kwargs: Any) -> Axes:
+    """Decay rate [dB/m] against one-third-octave band [Hz], log axes, every band labelled."""
+    ax = axes_or_new(ax)
+    kwargs.setdefault("label", result.label or position_text(result.position_label))
+    kwargs.setdefault("marker", "o")
+    ax.plot(result.band, result.values, **kwargs)
+    band_axis(ax, result.band, fontsize="medium")
+    decay_rate_axis(ax, "Track decay rate [dB/m]")
     ax.legend(fontsize="small")
     return ax
 

@@ -17,6 +17,8 @@ from trackdecay import periodic
 from trackdecay.model import Track
 
 if TYPE_CHECKING:
+    import pandas as pd  # type: ignore[import-untyped]
+    import xarray as xr
     from matplotlib.axes import Axes
 
 #: 20 log10(e): decay in dB per neper [dB/Np].
@@ -83,6 +85,46 @@ class Propagation:
         from trackdecay import plotting
 
         return plotting.plot_propagation(self, ax=ax, **kwargs)
+
+    def to_xarray(self) -> xr.Dataset:
+        """The Floquet waves as a Dataset over ``frequency`` [Hz] and ``wave`` (1, 2):
+        complex ``mu`` and ``undamped_mu``, the principal wave's ``decay_rate`` [dB/m] and
+        ``wavenumber`` [rad/m], and ``stop_band`` (1 where the undamped track has none)."""
+        import xarray as xr
+
+        return xr.Dataset(
+            {
+                "mu": (("frequency", "wave"), self.mu, {"long_name": "-ln(lambda) per period"}),
+                "undamped_mu": (("frequency", "wave"), self.undamped_mu, {}),
+                "decay_rate": ("frequency", self.decay_rate, {"units": "dB/m"}),
+                "wavenumber": ("frequency", self.wavenumber, {"units": "rad/m"}),
+                "stop_band": ("frequency", self.stop_band.astype(np.int8), {}),
+            },
+            coords={
+                "frequency": ("frequency", self.frequency, {"units": "Hz"}),
+                "wave": ("wave", [1, 2]),
+            },
+            attrs={"period_m": float(self.period), "label": self.label},
+        )
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """One row per frequency: index ``frequency_hz``; the columns of ``trackdecay
+        dispersion`` (``decay_rate_db_per_m``, ``wavenumber_rad_per_m``, ``mu1_real``,
+        ``mu1_imag``, ``mu2_real``, ``mu2_imag``, ``stop_band``)."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                "decay_rate_db_per_m": self.decay_rate,
+                "wavenumber_rad_per_m": self.wavenumber,
+                "mu1_real": self.mu[:, 0].real,
+                "mu1_imag": self.mu[:, 0].imag,
+                "mu2_real": self.mu[:, 1].real,
+                "mu2_imag": self.mu[:, 1].imag,
+                "stop_band": self.stop_band.astype(np.int8),
+            },
+            index=pd.Index(self.frequency, name="frequency_hz"),
+        )
 
 
 def floquet_constants(track: Track, omega: NDArray[np.float64]) -> NDArray[np.complex128]:

@@ -20,6 +20,8 @@ from trackdecay import periodic, truncated
 from trackdecay.model import Track
 
 if TYPE_CHECKING:
+    import pandas as pd  # type: ignore[import-untyped]
+    import xarray as xr
     from matplotlib.axes import Axes
 
 #: A position with a name of its own: mid-span between two supports, or above a support.
@@ -114,6 +116,37 @@ class Receptance:
 
         return plotting.plot_receptance(self, ax=ax, **kwargs)
 
+    def to_xarray(self) -> xr.Dataset:
+        """The receptance as a Dataset: complex ``receptance`` [m/N] over ``frequency``
+        [Hz]; the position and the solver as attributes."""
+        import xarray as xr
+
+        return xr.Dataset(
+            {"receptance": ("frequency", self.values, {"units": "m/N", "long_name": "w/F"})},
+            coords={"frequency": ("frequency", self.frequency, {"units": "Hz"})},
+            attrs={
+                "position_m": float(self.position),
+                "position": self.position_label,
+                "solver": self.solver.describe(),
+                "label": self.label,
+            },
+        )
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """One row per frequency: index ``frequency_hz``; columns ``real``, ``imag`` [m/N]
+        (the CSV of ``trackdecay receptance``), ``magnitude`` [m/N], ``phase_deg``."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                "real": self.values.real,
+                "imag": self.values.imag,
+                "magnitude": self.magnitude,
+                "phase_deg": np.degrees(self.phase),
+            },
+            index=pd.Index(self.frequency, name="frequency_hz"),
+        )
+
 
 @dataclass(frozen=True)
 class WaveField:
@@ -160,6 +193,39 @@ class WaveField:
         from trackdecay import plotting
 
         return plotting.plot_wave_field(self, ax=ax, index=index, **kwargs)
+
+    def to_xarray(self) -> xr.Dataset:
+        """The field as a Dataset: complex ``displacement`` [m/N] over ``frequency`` [Hz]
+        and ``x`` [m]; the force position and the solver as attributes."""
+        import xarray as xr
+
+        return xr.Dataset(
+            {
+                "displacement": (
+                    ("frequency", "x"),
+                    self.values,
+                    {"units": "m/N", "long_name": "w(x)/F"},
+                )
+            },
+            coords={
+                "frequency": ("frequency", self.frequency, {"units": "Hz"}),
+                "x": ("x", self.x, {"units": "m", "long_name": "position from a support"}),
+            },
+            attrs={
+                "force_position_m": float(self.force_position),
+                "solver": self.solver.describe(),
+            },
+        )
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """One row per frequency and position: index ``(frequency_hz, x_m)``; columns
+        ``real``, ``imag`` [m/N]."""
+        import pandas as pd
+
+        index = pd.MultiIndex.from_product([self.frequency, self.x], names=["frequency_hz", "x_m"])
+        return pd.DataFrame(
+            {"real": self.values.real.ravel(), "imag": self.values.imag.ravel()}, index=index
+        )
 
 
 class TruncationWarning(UserWarning):

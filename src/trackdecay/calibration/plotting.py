@@ -14,7 +14,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from trackdecay.calibration.result import display
-from trackdecay.plotting import use_headless_backend
+from trackdecay.plotting import (
+    decay_rate_axis,
+    frequency_axis,
+    log_axis_labels,
+    use_headless_backend,
+)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -44,7 +49,7 @@ def _decay_panel(block: ResidualBlock, model: str, top: Axes, bottom: Axes) -> N
     if block.alternative is not None:
         name = _MODEL_NAMES.get(block.alternative_model, block.alternative_model)
         top.semilogy(x, block.alternative, "C1--", linewidth=1, label=f"{name}, same track")
-    top.set_ylabel("Decay rate [dB/m]")
+    decay_rate_axis(top, "Decay rate [dB/m]")
     bottom.bar(x[used], block.residual_db[used], color="C0", width=0.6)
     if (~used).any():
         bottom.bar(x[~used], block.residual_db[~used], color="none", edgecolor="0.5", width=0.6)
@@ -70,12 +75,12 @@ def _response_panel(block: ResidualBlock, top: Axes, bottom: Axes) -> None:
     top.loglog(f, factor * np.abs(block.measured), color="0.3", linewidth=1, label="measured")
     top.loglog(f, factor * np.abs(block.fitted), "C0-", label="fitted")
     top.set_ylabel(label)
+    log_axis_labels(top.yaxis)
     bottom.plot(f[used], block.residual_db[used], "C0-", linewidth=1, label="level")
     if block.phase_fitted and block.phase_residual_db is not None:
         bottom.plot(f[used], block.phase_residual_db[used], "C1-", linewidth=1, label="phase")
         bottom.legend(fontsize="x-small")
-    bottom.set_xscale("log")
-    bottom.set_xlabel("Frequency [Hz]")
+    frequency_axis(bottom, float(f.min()), float(f.max()))
 
 
 def plot_fit(result: FitResult, fig: Figure | None = None) -> Figure:

@@ -8,7 +8,8 @@ mass j per rail displacement): tidy CSV columns
     damping, stage, frequency_hz, magnitude, phase_deg, transfer_real, transfer_imag
 
 or JSON / NetCDF (--format), and prints the undamped natural and anti-resonance frequencies.
-With --plot, a figure of modulus and phase. Example:
+With --plot, a figure of modulus and phase (unwrapped; the undamped phase as its light-damping
+limit) over a log frequency axis. Example:
 
     trackdecay damper --fmin 10 --fmax 2500 --df 1 -o damper.csv --plot damper.png
 """
@@ -108,30 +109,47 @@ def damper_dataset(damper: Damper, frequency: np.ndarray) -> xr.Dataset:
 
 
 def _plot(ds: xr.Dataset, path: str) -> None:
-    from trackdecay.plotting import use_headless_backend
+    """Modulus and phase over a log frequency axis; the phase unwrapped as in the report
+    (:func:`trackdecay.plotting.phase_deg`)."""
+    from trackdecay.plotting import (
+        frequency_axis,
+        legend_outside,
+        log_axis_labels,
+        phase_deg,
+        use_headless_backend,
+    )
 
     use_headless_backend()
     import matplotlib.pyplot as plt
 
     fig, (ax_mag, ax_phase) = plt.subplots(
-        2, 1, sharex=True, figsize=(6.4, 6), layout="constrained"
+        2, 1, sharex=True, figsize=(7.6, 6), layout="constrained"
     )
     f = ds["frequency_hz"].values
-    for stage in ds["stage"].values:
-        for damping, style in (("damped", "-"), ("undamped", ":")):
-            sel = ds.sel(stage=stage, damping=damping)
-            label = f"H{stage}, {damping}"
-            ax_mag.semilogy(f, sel["magnitude"].values, style, label=label)
-            ax_phase.plot(f, sel["phase_deg"].values, style, label=label)
+    for k, stage in enumerate(ds["stage"].values):
+        for damping, style in (("damped", "-"), ("undamped", "--")):
+            transfer = ds["transfer"].sel(stage=stage, damping=damping).values
+            label = f"H{stage} (mass {stage}), {damping}"
+            kw = {"color": f"C{k}", "ls": style, "label": label}
+            ax_mag.plot(f, np.abs(transfer), **kw)
+            ax_phase.plot(f, phase_deg(transfer), **kw)
     for fn in np.atleast_1d(ds.attrs["natural_frequencies_hz"]):
-        ax_mag.axvline(fn, color="0.6", lw=0.8)
+        for ax in (ax_mag, ax_phase):
+            ax.axvline(fn, color="0.6", lw=0.8)
+    ax_mag.set_yscale("log")
+    log_axis_labels(ax_mag.yaxis)
     ax_mag.set_ylabel("|H| [-]")
     ax_phase.set_ylabel("Phase [deg]")
-    ax_phase.set_xlabel("Frequency [Hz]")
-    ax_mag.set_title(f"{ds.attrs['damper']}: transfer functions z_j / w", fontsize="small")
+    ax_phase.set_yticks(range(-360, 1, 90))
+    frequency_axis(ax_phase, float(f.min()), float(f.max()))
+    ax_mag.set_xlabel("")
+    ax_mag.set_title(
+        f"{ds.attrs['damper']}: transfer functions H = z/w; grey lines: natural frequencies",
+        fontsize="small",
+    )
     for ax in (ax_mag, ax_phase):
-        ax.grid(True, alpha=0.3)
-    ax_mag.legend(fontsize="small")
+        ax.grid(True, which="major", alpha=0.3)
+    legend_outside(ax_mag)
     save_figure(fig, path)
     plt.close(fig)
 

@@ -88,6 +88,30 @@ COLUMNS = (
 )
 #: Positions within this distance [m] of the EN 15461 grid count as on it.
 GRID_TOLERANCE = 0.005
+#: Highest frequency [Hz] up to which a vertical Timoshenko beam represents the rail's
+#: vertical vibration well (D. J. Thompson, Railway Noise and Vibration, Elsevier 2009,
+#: ch. 3): above it the cross-section deforms.
+BEAM_MODEL_LIMIT = 2500.0
+
+
+def model_validity_note(track: Track, band_max: float) -> str | None:
+    """Where the vertical Timoshenko model of a virtual measurement stops being adequate, when
+    the bands reach beyond it (``None`` otherwise)."""
+    if band_max <= BEAM_MODEL_LIMIT:
+        return None
+    rail = track.rail
+    omega_c = math.sqrt(rail.shear_coefficient * rail.shear_modulus * rail.area) / math.sqrt(
+        rail.density * rail.second_moment
+    )
+    cutoff_khz = omega_c / (2 * math.pi) / 1000
+    return (
+        f"model validity: the vertical Timoshenko beam represents the rail up to about "
+        f"{BEAM_MODEL_LIMIT / 1000:g} kHz; above it the cross-section deforms (web bending, "
+        "foot flapping, whose waves cut on at 4-6 kHz on standard rails), and on a real track "
+        "vertical and lateral motion couple (off-centre wheel contact, rail inclination), "
+        f"which this vertical model leaves out: bands above {BEAM_MODEL_LIMIT / 1000:g} kHz "
+        f"are indicative only (the model's own shear cut-off is {cutoff_khz:.1f} kHz)"
+    )
 
 
 # --------------------------------------------------------------------------- options
@@ -187,7 +211,12 @@ def register(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "-o", "--output", default="-", help="output CSV file (default: standard output)"
     )
-    parser.add_argument("--plot", default=None, help="also write a figure (PNG/SVG/PDF)")
+    parser.add_argument(
+        "--plot",
+        default=None,
+        metavar="FILE",
+        help="also write a figure (PNG/SVG/PDF, from the suffix); needs matplotlib",
+    )
     parser.add_argument("--force", action="store_true", help="overwrite existing output files")
 
 
@@ -325,13 +354,13 @@ def write_csv(result: EN15461Result, handle: Any) -> None:
         w.writerow(row)
 
 
-def _figure(result: EN15461Result) -> Any:
+def _figure(result: EN15461Result, model: bool) -> Any:
     try:
         from trackdecay.plotting import use_headless_backend
     except ImportError:
         raise UserError("--plot needs matplotlib (pip install 'trackdecay[plot]')") from None
     use_headless_backend()
-    ax = result.plot()
+    ax = result.plot(valid_up_to=BEAM_MODEL_LIMIT if model else None)
     title = "Track decay rate, EN 15461" + (f" — {result.label}" if result.label else "")
     ax.set_title(title, fontsize="small")
     return ax.figure
@@ -353,6 +382,9 @@ def run(args: argparse.Namespace) -> int:
     if args.model:
         result = _run_model(args)
         messages = [f"solver: {result.solver.describe()}"] if result.solver else []
+        validity = model_validity_note(_model_track(args, False), float(result.band.max()))
+        if validity:
+            result = result.with_extra(notes=(validity,))
     else:
         if args.compare_dampers:
             raise UserError("--compare-dampers goes with --model; with DATA.csv use --without")
@@ -369,7 +401,7 @@ def run(args: argparse.Namespace) -> int:
         if args.without:
             without = _from_measurement(args.without, args, bay, Path(args.without).stem)
             result = _comparison_columns(result, without, args.rail_spectrum, "the treatment")
-    figure = _figure(result) if args.plot else None
+    figure = _figure(result, args.model) if args.plot else None
     if args.output == "-":
         write_csv(result, sys.stdout)
     else:

@@ -10,7 +10,7 @@ Tables 2-3, and beside them the extrema of the damped curves. Tidy CSV columns
 
 with curve ``light_damping``, ``damped_midspan`` or ``damped_above_sleeper`` (NaN where the
 damping removes an extremum), or JSON / NetCDF (--format). With --plot, the light-damping
-receptances with the frequencies marked. Example:
+receptances (log frequency axis; --db for dB re 1 m/N) with the frequencies marked. Example:
 
     trackdecay frequencies --pad stiff --ballast settled --bay long -o frequencies.csv
 """
@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from trackdecay.commands._common import (
+    add_db_option,
     add_frequency_options,
     add_output_options,
     add_track_options,
@@ -55,6 +56,7 @@ def register(parser: argparse.ArgumentParser) -> None:
         help="solver (default: the package default for the track)",
     )
     add_output_options(parser, "main frequencies")
+    add_db_option(parser)
 
 
 def frequencies_dataset(study_ds: xr.Dataset, track: Any) -> xr.Dataset:
@@ -127,17 +129,29 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _plot(track: Any, frequency: np.ndarray, ds: xr.Dataset, args: argparse.Namespace) -> None:
-    from trackdecay.plotting import FEATURE_LABELS, use_headless_backend
+    from trackdecay.plotting import (
+        FEATURE_LABELS,
+        frequency_axis,
+        legend_outside,
+        position_text,
+        receptance_axis,
+        receptance_magnitude,
+        use_headless_backend,
+    )
     from trackdecay.response import receptance
 
     use_headless_backend()
     import matplotlib.pyplot as plt
 
     light = track.light_damping()
-    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    fig, ax = plt.subplots(figsize=(7.6, 4.4), layout="constrained")
     for position in NAMED_POSITIONS:
         r = receptance(light, frequency, position, method=args.method)
-        ax.loglog(frequency, r.magnitude, label=f"{position}, light damping")
+        ax.plot(
+            frequency,
+            receptance_magnitude(r.values, args.db),
+            label=f"{position_text(position)}, light damping",
+        )
     for feature, value in zip(
         ds["feature"].values, ds["frequency_hz"].sel(curve="light_damping").values, strict=True
     ):
@@ -151,10 +165,9 @@ def _plot(track: Any, frequency: np.ndarray, ds: xr.Dataset, args: argparse.Name
                 va="top",
                 fontsize="x-small",
             )
-    ax.set_xlabel("Frequency [Hz]")
-    ax.set_ylabel("Receptance magnitude [m/N]")
+    frequency_axis(ax, float(frequency.min()), float(frequency.max()))
+    receptance_axis(ax, args.db)
     ax.set_title(f"Main frequencies — {track.name}", fontsize="small")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="small")
+    legend_outside(ax)
     save_figure(fig, args.plot)
     plt.close(fig)

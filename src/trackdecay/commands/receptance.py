@@ -1,7 +1,8 @@
 """Point receptance of a track: a reference-study preset or your own (--config FILE).
 
 Writes a CSV with the header ``frequency_hz,real,imag`` (receptance in m/N), or the same
-data as JSON or NetCDF (--format), and, with --plot, a figure of its magnitude. Examples:
+data as JSON or NetCDF (--format), and, with --plot, a figure of its magnitude against
+frequency on a log axis (in m/N, or in dB re 1 m/N with --db). Examples:
 
     trackdecay receptance --pad soft --ballast tamped --bay short --dampers \\
         --position midspan --fmin 10 --fmax 2500 --df 1 -o receptance.csv --plot receptance.png
@@ -15,6 +16,7 @@ import sys
 from typing import TYPE_CHECKING
 
 from trackdecay.commands._common import (
+    add_db_option,
     add_frequency_options,
     add_output_options,
     add_track_options,
@@ -60,6 +62,7 @@ def register(parser: argparse.ArgumentParser) -> None:
         help="truncated solver: number of supports (default: chosen from the tolerance)",
     )
     add_output_options(parser, "receptance")
+    add_db_option(parser)
 
 
 def receptance_dataset(result: Receptance) -> xr.Dataset:
@@ -102,12 +105,13 @@ def run(args: argparse.Namespace) -> int:
     )
     write_dataset(receptance_dataset(result), args.output, fmt)
     if args.plot:
-        from trackdecay.plotting import use_headless_backend
+        from trackdecay.plotting import position_text, use_headless_backend
 
         use_headless_backend()
         import matplotlib.pyplot as plt
 
-        ax = result.plot(label=f"{track.name}, {result.position_label}")
+        label = f"{track.name}, {position_text(result.position_label)}".lstrip(", ")
+        ax = result.plot(label=label, db=args.db)
         ax.set_title(f"Point receptance — {result.solver.describe()}", fontsize="small")
         save_figure(ax.figure, args.plot)
         plt.close("all")

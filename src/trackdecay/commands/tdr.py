@@ -153,14 +153,14 @@ def run(args: argparse.Namespace) -> int:
     ds = tdr_dataset(results)
     write_dataset(ds, args.output, fmt)
     if args.plot:
-        from trackdecay.plotting import use_headless_backend
+        from trackdecay.plotting import position_text, use_headless_backend
 
         use_headless_backend()
         import matplotlib.pyplot as plt
 
         ax = None
         for r in results:
-            ax = r.plot(ax=ax, label=f"{r.position_label}")
+            ax = r.plot(ax=ax, label=position_text(r.position_label))
         assert ax is not None
         ax.set_title(f"Track decay rate — {track.name}", fontsize="small")
         save_figure(ax.figure, args.plot)

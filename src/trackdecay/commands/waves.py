@@ -163,6 +163,7 @@ def free_dataset(track: Any, args: argparse.Namespace) -> xr.Dataset:
 
 
 def _plot(ds: xr.Dataset, path: str, free: bool) -> None:
+    """One panel per frequency (per part with --free); the snapshot legend below the panels."""
     from trackdecay.plotting import use_headless_backend
 
     use_headless_backend()
@@ -173,7 +174,7 @@ def _plot(ds: xr.Dataset, path: str, free: bool) -> None:
     cols = min(n, 3)
     rows = math.ceil(n / cols)
     fig, axes = plt.subplots(
-        rows, cols, figsize=(4.2 * cols, 3.2 * rows), layout="constrained", squeeze=False
+        rows, cols, figsize=(4.2 * cols, 3.2 * rows + 0.6), layout="constrained", squeeze=False
     )
     x = ds["x_m"].values
     for k, panel in enumerate(panels):
@@ -183,17 +184,29 @@ def _plot(ds: xr.Dataset, path: str, free: bool) -> None:
             if free
             else (ds["displacement_m_per_n"].sel(frequency_hz=panel))
         )
-        for j, row in zip(ds["time_step"].values, sel.values, strict=True):
-            ax.plot(x, row * 1e9, lw=1, label=f"t = {j}T/12")
-        ax.set_title(str(panel) if free else f"{panel:g} Hz", fontsize="small")
+        steps = ds["time_step"].values
+        for j, row in zip(steps, sel.values, strict=True):
+            # the report's colours: t = 0 dark to t = 6T/12 light (viridis)
+            colour = plt.get_cmap("viridis")(j / max(int(steps.max()), 1))
+            ax.plot(x, row * 1e9, lw=1, color=colour, label=f"t = {j}T/12")
+        part = {"both": "both parts"}.get(str(panel), f"{panel} part")
+        ax.set_title(part if free else f"{panel:g} Hz", fontsize="small")
+        ax.set_xlim(x.min(), x.max())
         ax.set_xlabel("Distance from the force [m]")
         ax.set_ylabel("w / F [nm/N]")
         ax.grid(True, alpha=0.3)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
-    axes.flat[0].legend(fontsize="x-small", ncols=2)
-    title = ds.attrs.get("track", ds.attrs.get("rail", ""))
-    fig.suptitle(f"Bending waves — {title}", fontsize="small")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=7, fontsize="x-small")
+    if free:
+        title = (
+            f"Bending wave of the free rail {ds.attrs.get('rail', '')} at "
+            f"{float(ds.attrs['frequency_hz']):g} Hz, η = 0; T = 2π/ω"
+        )
+    else:
+        title = f"Bending waves — {ds.attrs.get('track', '')} ({ds.attrs.get('damping', '')})"
+    fig.suptitle(title.replace("  ", " "), fontsize="small")
     save_figure(fig, path)
     plt.close(fig)
 

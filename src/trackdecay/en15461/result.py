@@ -33,6 +33,8 @@ from trackdecay.response import resolve_method as _resolve_method
 from trackdecay.standards import DEFAULT_LIMITS, DIRECTIONS, DecayRateLimits, Direction
 
 if TYPE_CHECKING:
+    import pandas as pd  # type: ignore[import-untyped]
+    import xarray as xr
     from matplotlib.axes import Axes
 
 #: Default band range [Hz, nominal] (EN 15461: at least 100 Hz - 5 kHz).
@@ -190,6 +192,67 @@ class EN15461Result:
         from trackdecay.en15461.plot import plot_en15461
 
         return plot_en15461(self, ax=ax, **kwargs)
+
+    def to_xarray(self) -> xr.Dataset:
+        """The result as a Dataset over ``band`` (nominal [Hz]) and ``position`` [m]:
+        ``decay_rate`` [dB/m], ``far_field_drop`` [dB], ``suitable``, ``limit`` [dB/m],
+        ``meets_limit``, ``band_mean_square`` and every extra column; the direction, limits,
+        floor, label, source, solver and notes as attributes."""
+        import xarray as xr
+
+        data: dict[str, Any] = {
+            "decay_rate": ("band", self.decay_rate, {"units": "dB/m"}),
+            "far_field_drop": ("band", self.far_field_drop, {"units": "dB"}),
+            "suitable": ("band", self.suitable.astype(np.int8), {}),
+            "limit": ("band", self.limit, {"units": "dB/m", "standard": self.limits.edition}),
+            "meets_limit": ("band", self.meets_limit.astype(np.int8), {}),
+            "band_mean_square": (("band", "position"), self.band_mean_square, {}),
+        }
+        for key, values in self.extra.items():
+            data[key] = ("band", np.asarray(values, dtype=np.float64), {})
+        attrs: dict[str, Any] = {
+            "direction": self.direction,
+            "limits": self.limits.edition,
+            "floor_db_per_m": float(self.floor),
+            "label": self.label,
+            "source": self.source,
+            "notes": "\n".join(self.notes),
+        }
+        if self.sleeper_bay is not None:
+            attrs["sleeper_bay_m"] = float(self.sleeper_bay)
+        if self.solver is not None:
+            attrs["solver"] = self.solver.describe()
+        if self.rail_noise_change_a is not None:
+            attrs["rail_noise_change_a_db"] = float(self.rail_noise_change_a)
+        return xr.Dataset(
+            data,
+            coords={
+                "band": ("band", self.band, {"units": "Hz", "long_name": "nominal band"}),
+                "band_centre": ("band", self.band_centre, {"units": "Hz"}),
+                "position": ("position", self.positions, {"units": "m"}),
+            },
+            attrs=attrs,
+        )
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """One row per band: index ``band_hz``; the columns of ``trackdecay en15461``
+        (``decay_rate_db_per_m``, ``suitable``, ``far_field_drop_db``,
+        ``iso3095_limit_db_per_m``, ``meets_limit``) and the extra columns."""
+        import pandas as pd
+
+        frame = pd.DataFrame(
+            {
+                "decay_rate_db_per_m": self.decay_rate,
+                "suitable": self.suitable,
+                "far_field_drop_db": self.far_field_drop,
+                "iso3095_limit_db_per_m": self.limit,
+                "meets_limit": self.meets_limit,
+            },
+            index=pd.Index(self.band, name="band_hz"),
+        )
+        for key, values in self.extra.items():
+            frame[key] = np.asarray(values, dtype=np.float64)
+        return frame
 
 
 def _result(

@@ -2,7 +2,7 @@
 
 - :mod:`trackdecay.io.atomic`: files that appear whole or not at all.
 - :mod:`trackdecay.io.datasets`: Datasets as NetCDF (complex values split into ``_real`` /
-  ``_imag``), tidy CSV and JSON.
+  ``_imag``; :func:`read_study` reads a study back with them joined), tidy CSV and JSON.
 - :mod:`trackdecay.io.measurements`: measured transfer functions and spectra (CSV).
 """
 
@@ -13,6 +13,7 @@ from trackdecay.io.datasets import (
     FORMATS,
     join_complex,
     load_dataset,
+    read_study,
     save_dataset,
     split_complex,
     tidy_tables,
@@ -30,6 +31,7 @@ __all__ = [
     "publish",
     "read_measurement",
     "read_rail_spectrum",
+    "read_study",
     "save_dataset",
     "save_figure",
     "split_complex",

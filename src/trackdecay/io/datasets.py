@@ -26,6 +26,7 @@ __all__ = [
     "FORMATS",
     "join_complex",
     "load_dataset",
+    "read_study",
     "save_dataset",
     "split_complex",
     "tidy_tables",
@@ -91,6 +92,45 @@ def save_dataset(ds: xr.Dataset, path: str | os.PathLike[str]) -> None:
 def load_dataset(path: str | os.PathLike[str]) -> xr.Dataset:
     """Read a file of :func:`save_dataset` into memory, complex variables joined."""
     return join_complex(xr.load_dataset(path, engine="h5netcdf"))
+
+
+def read_study(path: str | os.PathLike[str]) -> xr.Dataset:
+    """Read a study back: ``data/study.nc`` of a report or ``results.nc`` of ``trackdecay run``.
+
+    Complex variables (stored as ``<name>_real`` / ``<name>_imag``, NetCDF having no complex
+    type) are joined again, so ``ds["receptance"]`` is the complex receptance [m/N] as
+    :func:`trackdecay.study.compute_study` returned it; the Dataset is read into memory (the
+    file is closed). The JSON attributes (``settings``, ``scenarios``, ``choices``, ...)
+    stay strings: ``json.loads(ds.attrs["settings"])``.
+
+    Parameters
+    ----------
+    path : path
+        The NetCDF file.
+
+    Returns
+    -------
+    xarray.Dataset
+
+    Raises
+    ------
+    FileNotFoundError
+        When ``path`` is not a file.
+    ValueError
+        When the file is not a NetCDF-4 file.
+
+    Examples
+    --------
+    >>> ds = read_study("paper-results/data/study.nc")  # doctest: +SKIP
+    >>> ds["tdr"].sel(pad="stiff", dampers="with", position="midspan")  # doctest: +SKIP
+    """
+    target = os.fspath(path)
+    if not os.path.isfile(target):
+        raise FileNotFoundError(f"no study file {target!r}")
+    try:
+        return load_dataset(target)
+    except OSError as exc:
+        raise ValueError(f"{target!r} is not a NetCDF-4 study file: {exc}") from None
 
 
 def tidy_tables(ds: xr.Dataset) -> dict[str, Any]:

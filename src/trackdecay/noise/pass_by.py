@@ -30,6 +30,7 @@ from trackdecay.noise import rail as rail_noise
 from trackdecay.noise import rolling
 
 if TYPE_CHECKING:
+    import pandas as pd  # type: ignore[import-untyped]
     import xarray as xr
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
@@ -368,6 +369,19 @@ class NoiseChange:
             },
             attrs=attrs,
         )
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """One row per band: index ``band_hz``; ``centre_hz``, ``treated`` and every
+        per-band array (:attr:`PER_BAND`)."""
+        import pandas as pd
+
+        frame = pd.DataFrame(
+            {"centre_hz": self.centre, "treated": self.treated},
+            index=pd.Index(self.band, name="band_hz"),
+        )
+        for name in self.PER_BAND:
+            frame[name] = getattr(self, name)
+        return frame
 
 
 def pass_by_change(

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from trackdecay.plotting import axes_or_new
+from trackdecay.plotting import axes_or_new, legend_outside
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -58,7 +58,7 @@ def plot_pass_by_levels(result: NoiseChange, ax: Axes | None = None, **kwargs: A
     ax.set_ylim(float(np.max(finite)) - 60, float(np.max(finite)) + 5)
     ax.set_xlabel("One-third-octave band [Hz]")
     ax.set_ylabel("Sound power level [dB re 1 pW/m]")
-    ax.legend(fontsize="small", ncols=2)
+    legend_outside(ax)
     return ax
 
 
@@ -95,7 +95,7 @@ def plot_pass_by_change(result: NoiseChange, ax: Axes | None = None, **kwargs: A
     ax.axhline(0.0, color="0.5", lw=0.8)
     ax.set_xlabel("One-third-octave band [Hz]")
     ax.set_ylabel("Level change [dB] (negative = quieter)")
-    ax.legend(fontsize="small")
+    legend_outside(ax)
     return ax
 
 
@@ -104,7 +104,7 @@ def pass_by_figure(result: NoiseChange) -> Figure:
     import matplotlib.pyplot as plt
 
     fig, (top, bottom) = plt.subplots(
-        2, 1, figsize=(7.0, 7.6), sharex=True, layout="constrained", height_ratios=(3, 2)
+        2, 1, figsize=(9.6, 7.6), sharex=True, layout="constrained", height_ratios=(3, 2)
     )
     plot_pass_by_levels(result, ax=top)
     plot_pass_by_change(result, ax=bottom)
