@@ -252,7 +252,8 @@ def plot_receptance(
 ) -> Axes:
     """``|α|`` against frequency: log frequency, magnitude in m/N (log) or dB re 1 m/N."""
     ax = axes_or_new(ax)
-    kwargs.setdefault("label", receptance.label or position_text(receptance.position_label))
+    parts = (receptance.label, position_text(receptance.position_label))
+    kwargs.setdefault("label", ", ".join(p for p in parts if p))
     f = receptance.frequency
     ax.plot(f, receptance_magnitude(receptance.values, db), **kwargs)
     positive = f[f > 0]

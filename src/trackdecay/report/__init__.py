@@ -408,8 +408,8 @@ def _write_tables(
                 tables.main_frequency_table(ds),
                 1,
                 "Each track without its dampers, every pad, ballast and sleeper at its storage "
-                "stiffness (loss factors 0), the rail's loss factor kept; with dampers the "
-                "pinned-pinned peak is levelled, see the damped extrema below.",
+                "stiffness (loss factors 0), the rail's loss factor kept. Dampers move these "
+                "extrema or level them: see the damped extrema below.",
             )
         )
     if "damped_main_frequency" in ds:

@@ -1,0 +1,189 @@
+"""The report's files and page: figure workers that die with their parent, temporaries of a
+killed run removed (never a live run's), a page with contents and section links, no progress
+bars in a log file. Sources: issue 11 item 11, issue 10 items 8 and 12."""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import trackdecay as td
+from trackdecay import study
+from trackdecay.progress import ProgressBar
+from trackdecay.report import _RunLock, remove_stale_temporaries, write_report
+
+KILLED_RUN = """
+import sys
+from trackdecay import study
+from trackdecay.report import write_report
+ds = study.compute_study(study.reference_grid(), study.StudySettings.quick(), progress=False)
+write_report(ds, sys.argv[1], progress=False)
+"""
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                found.append(int(entry.name))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
+def test_sigkill_leaves_no_worker_and_the_next_run_cleans_up(tmp_path: Path) -> None:
+    """SIGKILL during the figures: the forked workers exit by themselves; the temporary
+    folder left behind is removed by the next report into the same folder."""
+    out = tmp_path / "report"
+    proc = subprocess.Popen([sys.executable, "-c", KILLED_RUN, str(out)])
+    workers: list[int] = []
+    deadline = time.monotonic() + 240
+    try:
+        while time.monotonic() < deadline and proc.poll() is None:
+            temporaries = list(tmp_path.glob(".report.*.tmp"))
+            workers = _children(proc.pid)
+            if temporaries and len(workers) >= 1 and any((temporaries[0] / "figures").iterdir()):
+                break
+            time.sleep(0.05)
+        assert proc.poll() is None, "the report finished before it could be killed"
+        assert workers
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.1)
+    assert not any(_alive(w) for w in workers), "a figure worker outlived its parent"
+    left = list(tmp_path.glob(".report.*.tmp"))
+    assert left, "the killed run should have left its temporary folder"
+    assert remove_stale_temporaries(out) == [p.resolve() for p in left]
+    assert not list(tmp_path.glob(".report.*"))
+
+
+def test_a_live_runs_temporaries_are_left_alone(tmp_path: Path) -> None:
+    out = tmp_path / "report"
+    live = tmp_path / ".report.live.tmp"
+    live.mkdir()
+    lock = _RunLock(live)
+    legacy_old = tmp_path / ".report.legacy.tmp"  # no lock file, an older version's
+    legacy_old.mkdir()
+    os.utime(legacy_old, (time.time() - 7200, time.time() - 7200))
+    legacy_new = tmp_path / ".report.fresh.tmp"
+    legacy_new.mkdir()
+    other = tmp_path / ".another.x.tmp"  # another output folder's
+    other.mkdir()
+    try:
+        removed = remove_stale_temporaries(out)
+        assert removed == [legacy_old.resolve()]
+        assert live.is_dir() and legacy_new.is_dir() and other.is_dir()
+    finally:
+        lock.release()
+    # released: the lock file is gone, and a fresh folder without one stays for an hour
+    assert remove_stale_temporaries(out) == []
+    assert live.is_dir()
+
+
+@pytest.fixture(scope="module")
+def small_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    grid = study.ScenarioGrid.from_function(
+        {"dampers": ("without", "with")},
+        lambda dampers: td.reference_track(dampers=dampers == "with"),
+    )
+    settings = study.StudySettings(
+        frequency=(50.0, 1500.0, 25.0),
+        band_min=400.0,
+        band_max=1000.0,
+        partition_extent_bays=8,
+        points_per_band=2,
+        outputs=("receptance", "tdr", "main_frequencies"),
+    )
+    ds = study.compute_study(grid, settings, progress=False)
+    out = tmp_path_factory.mktemp("nav") / "report"
+    write_report(ds, out, progress=False)
+    return out
+
+
+def test_page_has_contents_and_section_links(small_report: Path) -> None:
+    """Issue 10 item 12: a table of contents linking every section, table and figure; every
+    link lands on exactly one anchor; every section links back to the contents."""
+    page = (small_report / "index.html").read_text()
+    nav = re.search(r'<nav id="contents".*?</nav>', page, re.S)
+    assert nav
+    links = re.findall(r'href="#([^"]+)"', nav.group(0))
+    ids = re.findall(r'id="([^"]+)"', page)
+    assert len(ids) == len(set(ids))
+    for anchor in links:
+        assert anchor in ids, anchor
+    for needed in ("summary", "tables", "figures", "choices", "table-damper_effect"):
+        assert needed in links
+    figure_ids = re.findall(r'<figure id="([^"]+)"', page)
+    assert figure_ids and all(f in links for f in figure_ids)
+    assert page.count('href="#contents"') >= 5
+    md = (small_report / "index.md").read_text()
+    assert "## Contents" in md and "- [Tables](#tables)" in md
+    css = (small_report / "index.html").read_text()
+    assert "@media (max-width: 760px)" in css
+
+
+def test_progress_bar_writes_nothing_into_a_log_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Issue 10 item 8: with standard error in a file (``2>err.txt``) no bar is drawn: the
+    ``run`` and ``paper`` commands and the report share this bar."""
+    log = tmp_path / "err.txt"
+    with open(log, "w") as handle:
+        monkeypatch.setattr(sys, "stderr", handle)
+        with ProgressBar(3, True, unit="scenario", desc="study") as bar:
+            for k in range(3):
+                bar.step(f"step {k}")
+    assert log.read_text() == ""
+
+
+def test_run_command_with_stderr_in_a_file_writes_no_bar(tmp_path: Path) -> None:
+    study_file = tmp_path / "small.toml"
+    study_file.write_text(
+        '[track]\npad = ["soft", "stiff"]\n[study]\noutputs = ["receptance"]\n'
+        'positions = ["midspan"]\nfrequency = { min = "100 Hz", max = "300 Hz", step = "50 Hz" }\n'
+    )
+    err = tmp_path / "err.txt"
+    with open(err, "w") as handle:
+        done = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "trackdecay",
+                "run",
+                str(study_file),
+                "-o",
+                str(tmp_path / "o"),
+                "--no-report",
+            ],
+            stderr=handle,
+            stdout=subprocess.DEVNULL,
+            check=False,
+            timeout=300,
+        )
+    assert done.returncode == 0
+    text = err.read_text()
+    assert "\r" not in text and "%|" not in text
