@@ -9,23 +9,19 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 import xarray as xr
+from matplotlib.text import Text
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.text import Text  # noqa: E402
-
-import trackdecay as td  # noqa: E402
-from trackdecay import cli, plotting, study  # noqa: E402
-from trackdecay.commands import damper as damper_command  # noqa: E402
-from trackdecay.commands import waves as waves_command  # noqa: E402
-from trackdecay.presets import BALLASTS, BAYS, PADS, RAIL_DAMPER  # noqa: E402
-from trackdecay.report import draw, figures  # noqa: E402
-from tests.test_report_captions import _dataset  # noqa: E402
+import trackdecay as td
+from tests.test_report_captions import _dataset
+from trackdecay import cli, plotting, study
+from trackdecay.commands import damper as damper_command
+from trackdecay.commands import waves as waves_command
+from trackdecay.presets import BALLASTS, BAYS, PADS, RAIL_DAMPER
+from trackdecay.report import draw, figures
 
 
 def _texts(fig: Any) -> list[Text]:
@@ -58,8 +54,11 @@ def _check_layout(fig: Any, name: str) -> None:
     areas = [(ax, ax.get_window_extent(renderer)) for ax in fig.axes if ax.get_visible()]
     for text in _texts(fig):
         ext = text.get_window_extent(renderer)
-        assert ext.x0 >= box.x0 - 1 and ext.x1 <= box.x1 + 1, (name, text.get_text())
-        assert ext.y0 >= box.y0 - 1 and ext.y1 <= box.y1 + 1, (name, text.get_text())
+        where = (name, text.get_text())
+        assert ext.x0 >= box.x0 - 1, where
+        assert ext.x1 <= box.x1 + 1, where
+        assert ext.y0 >= box.y0 - 1, where
+        assert ext.y1 <= box.y1 + 1, where
         for ax, area in areas:
             if ax is text.axes or text in fig.texts:
                 continue
@@ -126,10 +125,12 @@ def test_floquet_lines_can_be_told_apart() -> None:
 def test_receptance_style_log_frequency_and_db_option() -> None:
     r = td.receptance(td.reference_track(), np.arange(10.0, 2501.0, 10.0), "midspan")
     ax = r.plot()
-    assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
+    assert ax.get_xscale() == "log"
+    assert ax.get_yscale() == "log"
     assert [t.get_text() for t in ax.get_legend().get_texts()] == [f"{r.label}, mid-span"]
     labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
-    assert labels and all("$" not in t for t in labels)  # plain text, no TeX
+    assert labels
+    assert all("$" not in t for t in labels)  # plain text, no TeX
     ax_db = r.plot(db=True)
     assert ax_db.get_yscale() == "linear"
     assert ax_db.get_ylabel() == "Receptance [dB re 1 m/N]"
@@ -247,7 +248,8 @@ def test_cli_legends_read_and_sit_clear(monkeypatch: pytest.MonkeyPatch, tmp_pat
     assert legend == ["mid-span", "above sleeper"]
     waves_fig = got["waves"][0]
     assert "800 Hz" in waves_fig.get_suptitle()
-    assert waves_fig.legends and not any(ax.get_legend() for ax in waves_fig.axes)
+    assert waves_fig.legends
+    assert not any(ax.get_legend() for ax in waves_fig.axes)
     disp = got["dispersion"][0]
     disp.canvas.draw()
     renderer = disp.canvas.get_renderer()
@@ -268,12 +270,15 @@ def test_en15461_model_figure_shows_its_own_series_on_top(
     args = ["en15461", "--model", "--lines-per-band", "4", "-o", str(tmp_path / "e.csv")]
     assert cli.main([*args, "--plot", str(tmp_path / "e.png")]) == 0
     err = capsys.readouterr().err
-    assert "model validity" in err and "2.5 kHz" in err and "lateral" in err
+    for words in ("model validity", "2.5 kHz", "lateral"):
+        assert words in err
     ax = saved[0].axes[0]
     main = max(ax.get_lines(), key=lambda ln: ln.get_zorder() if ln.get_linestyle() == "-" else -1)
     assert main.get_linewidth() > 2
     low, high = ax.get_ylim()
-    assert low >= 0.1 and high <= 50  # not the standard's 0.01-100 dB/m: half of it empty
+    # not the standard's 0.01-100 dB/m, half of it empty
+    assert low >= 0.1
+    assert high <= 50
     assert any(
         "beyond the vertical beam model" in t.get_text() for t in ax.get_legend().get_texts()
     )
@@ -340,8 +345,8 @@ def test_user_grid_figures_are_named_after_what_they_show() -> None:
     )
     assert all(f.file_stem(reference) == f.name for f in figures.FIGURES)
     by_name = {f.name: f for f in figures.FIGURES}
-    assert by_name["fig06"].applies(reference) and not by_name["fig06"].applies(ds)
-    assert by_name["supported_waves"].applies(ds) and not by_name["supported_waves"].applies(
-        reference
-    )
+    assert by_name["fig06"].applies(reference)
+    assert not by_name["fig06"].applies(ds)
+    assert by_name["supported_waves"].applies(ds)
+    assert not by_name["supported_waves"].applies(reference)
     assert dataclasses.replace(by_name["fig02"], stem="").file_stem(ds) == "fig02"

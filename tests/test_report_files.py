@@ -96,7 +96,9 @@ def test_a_live_runs_temporaries_are_left_alone(tmp_path: Path) -> None:
     try:
         removed = remove_stale_temporaries(out)
         assert removed == [legacy_old.resolve()]
-        assert live.is_dir() and legacy_new.is_dir() and other.is_dir()
+        assert live.is_dir()
+        assert legacy_new.is_dir()
+        assert other.is_dir()
     finally:
         lock.release()
     # released: the lock file is gone, and a fresh folder without one stays for an hour
@@ -138,10 +140,12 @@ def test_page_has_contents_and_section_links(small_report: Path) -> None:
     for needed in ("summary", "tables", "figures", "choices", "table-damper_effect"):
         assert needed in links
     figure_ids = re.findall(r'<figure id="([^"]+)"', page)
-    assert figure_ids and all(f in links for f in figure_ids)
+    assert figure_ids
+    assert all(f in links for f in figure_ids)
     assert page.count('href="#contents"') >= 5
     md = (small_report / "index.md").read_text()
-    assert "## Contents" in md and "- [Tables](#tables)" in md
+    assert "## Contents" in md
+    assert "- [Tables](#tables)" in md
     css = (small_report / "index.html").read_text()
     assert "@media (max-width: 760px)" in css
 
@@ -186,4 +190,5 @@ def test_run_command_with_stderr_in_a_file_writes_no_bar(tmp_path: Path) -> None
         )
     assert done.returncode == 0
     text = err.read_text()
-    assert "\r" not in text and "%|" not in text
+    assert "\r" not in text
+    assert "%|" not in text

@@ -72,7 +72,8 @@ def test_damper_effect_follows_the_threshold_and_reports_each_bay() -> None:
     assert lines[0].startswith("Bay 0.544 m, stiff pads, force at mid-span:")
     assert "from 500 to 800 Hz" in lines[0]
     assert "3.90 dB/m" in lines[0]
-    assert lines[1].startswith("Bay 0.595 m") and "4.50 dB/m" in lines[1]
+    assert lines[1].startswith("Bay 0.595 m")
+    assert "4.50 dB/m" in lines[1]
     strict = tables.damper_effect_table(
         _effect_dataset(without, with_), tables.RaiseThreshold(increase=5.0, ratio=None)
     )
