@@ -1,49 +1,128 @@
-"""Speed of ``trackdecay paper`` (issue 4 item 7): the computation alone and the whole command.
+"""Speed of ``trackdecay paper`` (issue 4 item 7, issue 15 item 2): computation and the whole
+command, optionally against another git revision run by turns.
 
 Targets on the 2-core reference machine: computation (all 32 scenarios: receptances
-10-2500 Hz / 1 Hz, TDR, main frequencies, regimes, waves) <= 5 s; the whole command including
-tables, 14 figures (PNG + SVG), figure data and the report <= 30 s wall. Not a timed test.
+10-2500 Hz / 1 Hz, TDR, main frequencies, regimes, waves) <= 5 s; the whole command
+including tables, 15 figures (PNG), figure data and the report <= 8 s wall (issue 15 item 2;
+it was 12.5-20 s with SVG always written, constrained layout and an extra draw). Not a timed
+test.
 
-Run:  .venv/bin/python benchmarks/bench_paper.py
+Each run is a fresh process (``python -m trackdecay.cli paper --no-progress``), timed from
+outside: wall seconds, the CPU seconds of the process and its figure workers, and the
+command's own split (computation / tables, figures and report). With ``--vs REF`` the
+revision REF (exported with ``git archive`` into a temporary folder, run with this
+environment's packages) runs in turn with the working tree, A B A B ..., and the ratio is
+taken pair by pair, so that it holds on a machine whose load drifts. The load average is
+printed before and after: quote the medians, and the load with them.
+
+Run:  .venv/bin/python benchmarks/bench_paper.py --runs 3 --vs main
 """
 
 from __future__ import annotations
 
-import contextlib
-import io
+import argparse
+import os
+import re
+import resource
+import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
-from trackdecay import cli, study
-
 TARGET_COMPUTE_S = 5.0
-TARGET_TOTAL_S = 30.0
+TARGET_TOTAL_S = 8.0
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _export(ref: str, into: Path) -> Path:
+    """The source tree of git revision ``ref`` under ``into``; returns its ``src`` folder."""
+    archive = subprocess.run(
+        ["git", "-C", str(ROOT), "archive", ref], capture_output=True, check=True
+    ).stdout
+    subprocess.run(["tar", "-x", "-C", str(into)], input=archive, check=True)
+    return into / "src"
+
+
+def _one_run(src: Path, out: Path) -> dict[str, float]:
+    env = {**os.environ, "PYTHONPATH": str(src)}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "trackdecay.cli",
+            "paper",
+            "--no-progress",
+            "--force",
+            "-o",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if done.returncode != 0:
+        raise SystemExit(f"paper failed ({done.returncode}): {done.stderr.strip()[-500:]}")
+    split = re.search(r"computation ([\d.]+) s, tables/figures/report ([\d.]+) s", done.stdout)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return {
+        "wall": wall,
+        "cpu": cpu,
+        "compute": float(split.group(1)) if split else float("nan"),
+        "report": float(split.group(2)) if split else float("nan"),
+        "files": float(sum(1 for p in out.rglob("*") if p.is_file())),
+    }
+
+
+def _median(runs: list[dict[str, float]], key: str) -> float:
+    return statistics.median(r[key] for r in runs)
 
 
 def main() -> None:
-    grid = study.reference_grid()
-    study.compute_study(grid, study.StudySettings.quick(), progress=False)  # warm imports
-    start = time.perf_counter()
-    ds = study.compute_study(grid, study.StudySettings(), progress=False)
-    compute = time.perf_counter() - start
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=3, help="runs of each revision (default 3)")
+    parser.add_argument("--vs", metavar="REF", default=None, help="git revision to compare with")
+    args = parser.parse_args()
+    print(f"load average before: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "paper-results"
-        start = time.perf_counter()
-        with contextlib.redirect_stdout(io.StringIO()):
-            status = cli.main(["paper", "--no-progress", "-o", str(out)])
-        total = time.perf_counter() - start
-        n_files = sum(1 for p in out.rglob("*") if p.is_file())
-    print(f"{'step':<44} {'time [s]':>9} {'target [s]':>11}  ok")
+        root = Path(tmp)
+        trees = {"this tree": ROOT / "src"}
+        if args.vs:
+            (root / "ref").mkdir()
+            trees[args.vs] = _export(args.vs, root / "ref")
+        runs: dict[str, list[dict[str, float]]] = {name: [] for name in trees}
+        for k in range(args.runs):
+            for name, src in trees.items():  # A B A B ...: pairs under the same load
+                runs[name].append(_one_run(src, root / f"out-{k}-{len(runs[name])}-{name[:4]}"))
+    print(f"load average after:  {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     print(
-        f"{'computation (compute_study, 32 scenarios)':<44} {compute:>9.2f} "
-        f"{TARGET_COMPUTE_S:>11.0f}  {'yes' if compute <= TARGET_COMPUTE_S else 'NO'}"
+        f"{'revision':<12} {'wall [s]':>9} {'cpu [s]':>8} {'compute [s]':>12} "
+        f"{'report [s]':>11} {'files':>6}   (medians of {args.runs} runs)"
     )
+    for name, rows in runs.items():
+        print(
+            f"{name:<12} {_median(rows, 'wall'):>9.2f} {_median(rows, 'cpu'):>8.2f} "
+            f"{_median(rows, 'compute'):>12.2f} {_median(rows, 'report'):>11.2f} "
+            f"{_median(rows, 'files'):>6.0f}"
+        )
+    mine = runs["this tree"]
+    wall = _median(mine, "wall")
     print(
-        f"{'whole command (trackdecay paper)':<44} {total:>9.2f} "
-        f"{TARGET_TOTAL_S:>11.0f}  {'yes' if total <= TARGET_TOTAL_S else 'NO'}"
+        f"targets: computation <= {TARGET_COMPUTE_S:g} s "
+        f"({'yes' if _median(mine, 'compute') <= TARGET_COMPUTE_S else 'NO'}), whole command "
+        f"<= {TARGET_TOTAL_S:g} s ({'yes' if wall <= TARGET_TOTAL_S else 'NO'})"
     )
-    print(f"exit status {status}, {n_files} files; solver: {ds.attrs['solver']}")
+    if args.vs:
+        other = runs[args.vs]
+        for key in ("wall", "cpu", "report"):
+            ratios = [a[key] / b[key] for a, b in zip(mine, other, strict=True)]
+            print(f"ratio this tree / {args.vs}, {key}: median {statistics.median(ratios):.2f}")
 
 
 if __name__ == "__main__":

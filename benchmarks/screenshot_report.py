@@ -3,12 +3,13 @@
 For a report folder written by ``trackdecay paper`` (or ``trackdecay run``) this script
 
 1. copies the folder to a temporary place and adds a small script to the copy of
-   ``index.html`` that, once the page has loaded, lists every image that did not load and
-   every element wider than the viewport (tables scroll inside their own wrapper and are
-   allowed to), then dumps the DOM (``--dump-dom``) at two window widths (1280 and 420 px);
+   ``index.html`` that, once the page has loaded, lists every image that did not load,
+   every element wider than the viewport (tables and, on a narrow screen, figures scroll
+   inside their own wrapper and are allowed to) and every link of the contents that lands
+   nowhere, then dumps the DOM (``--dump-dom``) at two window widths (1280 and 420 px);
 2. takes a screenshot of the full page at 1280 px and of the top at 420 px.
 
-It exits with status 1 if an image is broken or something overflows. Needs the Debian
+It exits with status 1 if an image is broken, something overflows or a link is dead. Needs the Debian
 package ``chromium`` (``apt-get install -y chromium``).
 
 Run:  .venv/bin/python benchmarks/screenshot_report.py paper-results --out /tmp/report.png
@@ -33,7 +34,7 @@ window.addEventListener('load', () => {
                      .map(i => i.getAttribute('src'));
   const vw = document.documentElement.clientWidth;
   const overflow = [...document.querySelectorAll('body *')]
-    .filter(e => !e.closest('.table-wrap') && e.getBoundingClientRect().right > vw + 1)
+    .filter(e => !e.closest('.table-wrap, .figure-wrap') && e.getBoundingClientRect().right > vw + 1)
     .map(e => e.tagName.toLowerCase() + (e.id ? '#' + e.id : ''));
   const out = document.createElement('pre');
   out.id = 'trackdecay-check';
@@ -43,6 +44,10 @@ window.addEventListener('load', () => {
     page_width: document.documentElement.scrollWidth,
     page_height: document.documentElement.scrollHeight,
     figures: document.querySelectorAll('figure').length,
+    dead_links: [...document.querySelectorAll('nav a[href^="#"]')]
+      .filter(a => !document.getElementById(a.getAttribute('href').slice(1)))
+      .map(a => a.getAttribute('href')),
+    img_width: Math.max(0, ...imgs.map(i => Math.round(i.getBoundingClientRect().width))),
     tables: document.querySelectorAll('table').length});
   document.body.appendChild(out);
 });
@@ -110,6 +115,8 @@ def main() -> int:
         for r in results:
             print(json.dumps(r))
             if "error" in r or r["broken"] or r["n_overflow"] or r["images"] == 0:
+                failed = True
+            if r.get("dead_links"):
                 failed = True
         height = min(int(results[0].get("page_height", 4000)), 30000)
         out = Path(args.out).resolve()

@@ -130,7 +130,7 @@ def _decade(value: float, _: object = None) -> str:
 def frequency_axis(ax: Axes, low: float, high: float, log: bool = True) -> None:
     """Frequency [Hz] on the x axis from ``low`` to ``high``: log with plain labels (the
     default), or linear."""
-    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
     ax.set_xlabel("Frequency [Hz]")
     if not log or low <= 0:
@@ -143,7 +143,8 @@ def frequency_axis(ax: Axes, low: float, high: float, log: bool = True) -> None:
         ticks = nice_ticks(low, high, (1, 1.5, 2, 3, 5, 7))
     ax.xaxis.set_major_locator(FixedLocator(ticks))
     ax.xaxis.set_major_formatter(FuncFormatter(_plain_number))
-    ax.xaxis.set_minor_formatter(NullFormatter())
+    # the 1-2-5 labels are dense enough; minor ticks would cost a third of the drawing
+    ax.xaxis.set_minor_locator(NullLocator())
 
 
 def receptance_magnitude(values: ArrayLike, db: bool = False) -> NDArray[np.float64]:
@@ -166,10 +167,13 @@ def log_axis_labels(axis: Any) -> None:
 
 def receptance_axis(ax: Axes, db: bool = False, label: str | None = None) -> None:
     """The y axis of a receptance magnitude: log in m/N, or linear in dB re 1 m/N."""
+    from matplotlib.ticker import NullLocator
+
     ax.set_ylabel(label or RECEPTANCE_LABEL[db])
     if not db:
         ax.set_yscale("log")
         log_axis_labels(ax.yaxis)
+        ax.yaxis.set_minor_locator(NullLocator())  # decade grid lines read well enough
     ax.grid(True, which="major", alpha=0.35)
 
 

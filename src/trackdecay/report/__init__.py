@@ -316,6 +316,17 @@ def _watch_parent(parent: int) -> None:
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
+def _takes_style(draw: Callable[..., Any]) -> bool:
+    """Whether a draw function takes the :class:`PlotStyle` (``draw(ds, style)``); one that
+    takes the Dataset alone draws in the default style."""
+    import inspect
+
+    try:
+        return len(inspect.signature(draw).parameters) >= 2
+    except (TypeError, ValueError):
+        return True
+
+
 def _render_one(index: int) -> tuple[str, list[Path]] | None:
     """Draw figure ``index`` of FIGURES into the shared temp folder (runs in a worker)."""
     from trackdecay.report import figures as figs
@@ -326,7 +337,7 @@ def _render_one(index: int) -> tuple[str, list[Path]] | None:
     if not spec.applies(ds):
         return None
     try:
-        fig, frame = spec.draw(ds, style)
+        fig, frame = spec.draw(ds, style) if _takes_style(spec.draw) else spec.draw(ds)
     except figs.NotApplicable:
         return None
     stem = spec.file_stem(ds)
@@ -358,6 +369,9 @@ def _render_figures(
     from trackdecay.report import figures as figs
 
     _SHARED.update(ds=ds, tmp=tmp, formats=tuple(formats), style=style)
+    from trackdecay.report.draw import _plt
+
+    _plt()  # import pyplot once here: the forked workers inherit it instead of each importing
     n = len(figs.FIGURES)
     results: dict[int, tuple[str, list[Path]] | None] = {}
     workers = min(FIGURE_WORKERS, os.cpu_count() or 1)

@@ -237,7 +237,9 @@ def _tdr_axes(ax: Any, bands: np.ndarray) -> None:
 
 
 def _panel_title(ax: Any, index: int, text: str) -> None:
-    ax.set_title(f"({panel_letter(index)}) {text}", fontsize="medium", loc="left")
+    # y given: matplotlib does not move the title over top tick labels (there are none),
+    # which would cost a layout pass over every tick label
+    ax.set_title(f"({panel_letter(index)}) {text}", fontsize="medium", loc="left", y=1.0)
 
 
 def _colour(k: int) -> str:
