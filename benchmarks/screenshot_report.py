@@ -9,8 +9,8 @@ For a report folder written by ``trackdecay paper`` (or ``trackdecay run``) this
    nowhere, then dumps the DOM (``--dump-dom``) at two window widths (1280 and 420 px);
 2. takes a screenshot of the full page at 1280 px and of the top at 420 px.
 
-It exits with status 1 if an image is broken, something overflows or a link is dead. Needs the Debian
-package ``chromium`` (``apt-get install -y chromium``).
+It exits with status 1 if an image is broken, something overflows or a link is dead. Needs
+the Debian package ``chromium`` (``apt-get install -y chromium``).
 
 Run:  .venv/bin/python benchmarks/screenshot_report.py paper-results --out /tmp/report.png
 """
@@ -34,7 +34,8 @@ window.addEventListener('load', () => {
                      .map(i => i.getAttribute('src'));
   const vw = document.documentElement.clientWidth;
   const overflow = [...document.querySelectorAll('body *')]
-    .filter(e => !e.closest('.table-wrap, .figure-wrap') && e.getBoundingClientRect().right > vw + 1)
+    .filter(e => !e.closest('.table-wrap, .figure-wrap')
+                 && e.getBoundingClientRect().right > vw + 1)
     .map(e => e.tagName.toLowerCase() + (e.id ? '#' + e.id : ''));
   const out = document.createElement('pre');
   out.id = 'trackdecay-check';
