@@ -164,7 +164,8 @@ def check_output_folder(name: str | os.PathLike[str], flag: str = "-o") -> Path:
 
 class FileGroup:
     """Files written together: each to a temporary name beside its target, all renamed into
-    place by :meth:`commit` once every one is complete, or all removed by :meth:`discard`.
+    place by :meth:`~FileGroup.commit` once every one is complete, or all removed by
+    :meth:`~FileGroup.discard`.
 
     Use it through :func:`atomic_files`.
     """
