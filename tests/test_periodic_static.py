@@ -25,6 +25,7 @@ from tests.strategies import tracks
 from trackdecay import periodic, transfer, truncated
 from trackdecay.model import Track
 from trackdecay.presets import RAIL_49, RAIL_DAMPER, reference_track
+from trackdecay.response import solve_track
 from trackdecay.timoshenko import wavenumbers
 
 RAIL = RAIL_49.properties
@@ -185,3 +186,65 @@ def test_random_tracks_static_limit(track: Track, fraction: float) -> None:
     )
     got = _solve(track, np.array([1e-3]), x_force, np.array([x_force]))[0]
     np.testing.assert_allclose(got, exact, rtol=1e-6)
+
+
+def _lossless_track() -> Track:
+    """The hypothesis example of the static-limit failure: a lossless soft track."""
+    rail = td.Rail(
+        youngs_modulus=150e9,
+        shear_modulus=60e9,
+        density=7000.0,
+        area=0.0078125,
+        second_moment=3.768474737119e-05,
+        shear_coefficient=0.5,
+        loss_factor=0.0,
+    )
+    support = td.Support(
+        pad=td.RailPad(stiffness=20e6, loss_factor=0.0),
+        sleeper=td.Sleeper(mass=50.0),
+        ballast=td.Ballast(stiffness=20e6, loss_factor=0.0),
+    )
+    return Track(rail=rail, support=support, sleeper_bay=0.5)
+
+
+#: Force positions a tiny distance from a support, as fractions of the bay (either side).
+NEAR_SUPPORT = np.array([1e-11, 2.3e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1 - 1e-10, 1 - 1e-8])
+
+
+def test_static_limit_next_to_a_support() -> None:
+    """The lossless track of test_random_tracks_static_limit's failure, force 5e-12 ... 5e-7 m
+    from a sleeper on either side, 1e-3 Hz: receptance = exact static beam to 1e-9 (its
+    dynamic correction is 1.2e-10 there). The float64 static beam lost 1e-4 at 1e-11 of a
+    bay and 2e-5 at 1 - 1e-10 (its element between force and sleeper is ~1e20 N/m stiff);
+    the solver never did."""
+    track = _lossless_track()
+    k = _static_stiffness(track)
+    for fraction in NEAR_SUPPORT:
+        x_force = float(fraction * track.period)
+        exact = static_displacement(track.rail.properties, k, track.sleeper_bay, x_force, [x_force])
+        got = td.receptance(track, np.array([1e-3]), position=x_force).values
+        np.testing.assert_allclose(got, exact, rtol=1e-9)
+
+
+@pytest.mark.parametrize("lossy", [False, True], ids=["lossless", "reference"])
+def test_receptance_kink_at_a_support(lossy: bool) -> None:
+    """A force a distance ``d`` beside a support of a symmetric cell, 1e-3 Hz ... 2 kHz (both
+    bases): ``G(d) / G(0) - 1 = k d / (kappa G S)`` to 1e-12, ``k`` the support's dynamic
+    stiffness. With the force at the support, symmetry gives ``theta = 0`` and shear forces
+    ``-+(1 - k G0) / 2`` either side; moved by ``d -> 0+`` past it, the shear between support
+    and force becomes ``(1 + k G0) / 2``, so ``w' = theta + Q / (kappa G S)`` gives
+    ``dG/dd = w'(d-) + w'(d+) = k G0 / (kappa G S)`` (the same from the other side)."""
+    track = reference_track() if lossy else _lossless_track()
+    f = np.array([1e-3, 1.0, 10.0, 100.0, 300.0, 1000.0, 2000.0])
+    omega = 2 * np.pi * f
+    solution = solve_track(track, f)
+    assert solution.floquet.state_basis.any()  # both bases answer
+    assert not solution.floquet.state_basis.all()
+    k = track.support.dynamic_stiffness(omega)
+    at_support = solution.receptance(0.0).values
+    for fraction in NEAR_SUPPORT[NEAR_SUPPORT != 1e-6]:  # 1e-6: (beta d)^2 reaches 1e-13
+        x_force = float(fraction * track.period)
+        d = min(x_force, track.period - x_force)
+        got = solution.receptance(x_force).values
+        linear = k * d / track.rail.properties.shear_stiffness
+        assert np.all(np.abs(got / at_support - 1 - linear) <= 1e-12)
