@@ -43,6 +43,8 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
         "pip install 'trackdecay[plot]'"
     ) from exc
 
+from trackdecay.response import position_text as response_position_text
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
@@ -87,9 +89,7 @@ def axes_or_new(ax: Axes | None, figsize: tuple[float, float] = FIGURE_SIZE) -> 
 
 def position_text(label: str) -> str:
     """A position label as a legend reads it: ``midspan`` -> ``mid-span``."""
-    from trackdecay.study.settings import position_text as text
-
-    return text(str(label))
+    return response_position_text(str(label))
 
 
 # -- axes ------------------------------------------------------------------------------------

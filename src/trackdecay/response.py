@@ -42,6 +42,37 @@ NAMED_POSITIONS: tuple[NamedPosition, ...] = get_args(NamedPosition)
 #: A force or response position: a name, or a distance from a support [m].
 Position = NamedPosition | float
 Method = Literal["truncated", "periodic"] | None
+#: How the named positions read in a legend and in a sentence.
+_POSITION_TEXT = dict(
+    zip(
+        NAMED_POSITIONS,
+        (("mid-span", "at mid-span"), ("above sleeper", "above a sleeper")),
+        strict=True,
+    )
+)
+
+
+def position_text(label: str, sentence: bool = False) -> str:
+    """How a position reads in a legend or caption.
+
+    Parameters
+    ----------
+    label : str
+        A named position or a :func:`position_label`.
+    sentence : bool
+        The words after "force" in a sentence ("force at mid-span", "force above a sleeper")
+        instead of a legend entry ("mid-span", "above sleeper", "0.15 m from a support").
+
+    Returns
+    -------
+    str
+    """
+    if label in _POSITION_TEXT:
+        return _POSITION_TEXT[label][int(sentence)]
+    if label.endswith(" m"):
+        return f"{'at ' if sentence else ''}{label} from a support"
+    return label
+
 
 #: Default target relative error of the truncated receptance.
 DEFAULT_TOLERANCE = 0.01

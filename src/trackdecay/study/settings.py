@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from trackdecay.decay_result import PARTITION_EXTENT_BAYS, PARTITION_STEP_BAYS, POINTS_PER_BAND
 from trackdecay.irregular.random_zone import RandomZone
-from trackdecay.response import NAMED_POSITIONS, Method, Position
+from trackdecay.response import NAMED_POSITIONS, Method, Position, position_text
 
 __all__ = [
     "DEFAULT_OUTPUTS",
@@ -141,13 +141,6 @@ MAX_WAVE_HALF_LENGTH = 1000.0
 # Positions
 
 #: How the named positions read: in a legend, and in a sentence after "force".
-_POSITION_TEXT = dict(
-    zip(
-        NAMED_POSITIONS,
-        (("mid-span", "at mid-span"), ("above sleeper", "above a sleeper")),
-        strict=True,
-    )
-)
 
 
 def position_label(distance: float) -> str:
@@ -186,28 +179,6 @@ def as_position(label: str) -> Position:
     if distance is None:
         raise ValueError(f"position {label!r} is neither named nor a distance such as '0.1 m'")
     return distance
-
-
-def position_text(label: str, sentence: bool = False) -> str:
-    """How a position reads in a legend or caption.
-
-    Parameters
-    ----------
-    label : str
-        A named position or a :func:`position_label`.
-    sentence : bool
-        The words after "force" in a sentence ("force at mid-span", "force above a sleeper")
-        instead of a legend entry ("mid-span", "above sleeper", "0.15 m from a support").
-
-    Returns
-    -------
-    str
-    """
-    if label in _POSITION_TEXT:
-        return _POSITION_TEXT[label][int(sentence)]
-    if label.endswith(" m"):
-        return f"{'at ' if sentence else ''}{label} from a support"
-    return label
 
 
 # --------------------------------------------------------------------------------------------
