@@ -85,13 +85,58 @@ def test_design_writes_every_output(designed: Path) -> None:
         assert 2e6 <= entry["stages"][0]["stiffness_n_per_m"] <= 8e8
         assert entry["search"]["score"] <= entry["search"]["start_score"]
         assert "reference_a_weighted_change_db" in entry
+        assert entry["a_weighted_rail_change_db"] < entry["a_weighted_total_change_db"] < 0
         assert len(entry["sensitivity"]) == 3
+    assert summary["objective"]["name"] == "a_weighted"
+    assert summary["pass_by"]["track_class"] == "M/M"  # the default
     with (designed / "front.csv").open(encoding="utf-8") as handle:
         rows = list(csv.DictReader(handle))
     assert [float(r["budget_kg_per_bay"]) for r in rows] == [3.0, 6.0]
+    assert {r["objective_name"] for r in rows} == {"a_weighted"}
+    assert {r["objective_unit"] for r in rows} == {"dB"}
     with (designed / "tdr.csv").open(encoding="utf-8") as handle:
         curves = {r["damper"] for r in csv.DictReader(handle)}
     assert curves == {"without", "reference", "design 3 kg", "design 6 kg"}
+
+
+PASS_BY_STUDY = """
+[track]
+pad = "soft"
+[study]
+outputs = ["tdr"]
+positions = ["midspan"]
+tdr = { points_per_band = 8, extent_bays = 64 }
+[design]
+mass = "3 kg"
+stages = 1
+objective = "pass_by"
+[design.pass_by]
+speed = "100 km/h"
+track_class = "M/S"
+[design.search]
+population = 3
+generations = 2
+points_per_band = 4
+"""
+
+
+def test_design_pass_by_objective_with_options_over_the_table(tmp_path: Path) -> None:
+    """objective = "pass_by" from the file; --track overrides [design.pass_by], its speed
+    stays; the objective is the total pass-by change, the rail-only one beside it."""
+    study = _write_study(tmp_path, PASS_BY_STUDY)
+    out = tmp_path / "out"
+    argv = ["design", str(study), "-o", str(out), "--no-progress", "--no-figures"]
+    assert main([*argv, "--track", "M/H"]) == 0
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert summary["objective"]["name"] == "pass_by"
+    assert summary["pass_by"]["track_class"] == "M/H"
+    assert summary["pass_by"]["speed_km_per_h"] == pytest.approx(100.0)
+    entry = summary["budgets"][0]
+    assert entry["objective"] == entry["a_weighted_total_change_db"]
+    assert entry["a_weighted_rail_change_db"] < entry["a_weighted_total_change_db"]
+    with (out / "front.csv").open(encoding="utf-8") as handle:
+        (row,) = list(csv.DictReader(handle))
+    assert row["objective_name"] == "pass_by"
 
 
 def test_design_study_files_run(designed: Path, tmp_path: Path) -> None:
@@ -141,6 +186,34 @@ def test_design_study_files_run(designed: Path, tmp_path: Path) -> None:
         ),
         (('spectrum = "vibration.csv"', 'spectrum = "nowhere.csv"'), [], "does not exist"),
         (("population = 3", "population = 0"), [], "design.search.population = 0"),
+        (
+            ("points_per_band = 4", 'points_per_band = 4\n[design.pass_by]\nspeed = "900 km/h"'),
+            [],
+            "design.pass_by.speed = '900 km/h' is out of range",
+        ),
+        (
+            ("points_per_band = 4", 'points_per_band = 4\n[design.pass_by]\ntrack_class = "Q"'),
+            [],
+            "design.pass_by.track_class: 'Q' is not a column of Table G-3",
+        ),
+        (
+            ("points_per_band = 4", "points_per_band = 4\n[design.pass_by]\nrail_share = [0.5, 1]"),
+            [],
+            "design.pass_by.rail_share gives 2 values; accepted: one number or one per design",
+        ),
+        (
+            ("points_per_band = 4", "points_per_band = 4\n[design.pass_by]\ncolour = 1"),
+            [],
+            "unknown key design.pass_by.colour",
+        ),
+        (
+            ("points_per_band = 4", 'points_per_band = 4\n[design.pass_by]\nwheel_load = "80 kN"'),
+            [],
+            "design.pass_by.wheel_load = 80000.0 N has no contact filter",
+        ),
+        (("", ""), ["--wheel", "900 mm"], "--wheel 0.9 m has no vehicle transfer function"),
+        (("", ""), ["--rail-roughness", "Z"], "--rail-roughness 'Z' is neither a class nor a file"),
+        (("", ""), ["--rail-share", "1.5"], "--rail-share 1.5 is out of range; accepted: (0, 1]"),
     ],
 )
 def test_design_input_errors(

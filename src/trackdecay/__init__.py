@@ -40,7 +40,12 @@ from trackdecay.model import (
     Support,
     Track,
 )
-from trackdecay.noise.pass_by import NoiseChange, RoughnessSpectrum, pass_by_change
+from trackdecay.noise.pass_by import (
+    NoiseChange,
+    PassBySettings,
+    RoughnessSpectrum,
+    pass_by_change,
+)
 from trackdecay.presets import reference_track
 from trackdecay.propagation import Propagation, propagation
 from trackdecay.response import (
@@ -67,6 +72,7 @@ __all__ = [
     "FitResult",
     "FractionalZener",
     "NoiseChange",
+    "PassBySettings",
     "PlausibilityWarning",
     "Propagation",
     "Rail",

@@ -8,17 +8,27 @@ its damper positions are kept. A [design] table sets the budgets, stages, object
 and search (options below override it); the [study] table's TDR settings are used for the
 final evaluation. Writes into DIR (default: <STUDY>-design/):
 
-    summary.json          per budget: mass_kg_per_bay, a_weighted_change_db, the stages, the
-                          reference damper's value on the same tracks, search statistics,
-                          the STARDAMP-style estimate and its error, the sensitivity table
+    summary.json          per budget: mass_kg_per_bay, the objective, a_weighted_change_db
+                          (rail-radiated, the a_weighted objective), the total pass-by
+                          change a_weighted_total_change_db and the rail-only
+                          a_weighted_rail_change_db as 'trackdecay noise' gives them, the
+                          stages, the reference damper's values on the same tracks, search
+                          statistics, the STARDAMP-style estimate and its error, the
+                          sensitivity table
     front.csv, front.png  the mass-vs-objective front (and SVG)
     tdr.csv, tdr.png      TDR without dampers / with the reference damper / with the designs
     sensitivity.csv       objective change for -10 % / +10 % on every design quantity
     designs/*.toml        the best design at each budget, as a study file for 'trackdecay run'
 
+Objectives: a_weighted (default; rail-radiated sound), pass_by (the total pass-by rolling
+noise, CNOSSOS-EU track + vehicle terms, for the vehicle and track of [design.pass_by] or the
+options below), tdr_gain, least_mass. Whatever the objective, each design reports the total
+pass-by change beside the rail-only one.
+
 Example:
 
     trackdecay design mytrack.toml -o mytrack-design --mass 3kg,5kg,7.164kg --stages 2
+    trackdecay design mytrack.toml --objective pass_by --track M/S --speed "160 km/h"
 """
 
 from __future__ import annotations
@@ -35,7 +45,9 @@ from typing import TYPE_CHECKING
 from trackdecay.errors import UserError
 
 if TYPE_CHECKING:
+    from trackdecay.design.table import DesignRequest
     from trackdecay.model import Track
+    from trackdecay.noise.pass_by import PassBySettings
 
 NAME = "design"
 HELP = "design a rail damper: optimised stages, mass vs noise-reduction front, robust design"
@@ -43,6 +55,7 @@ ORDER = 45
 
 
 def register(parser: argparse.ArgumentParser) -> None:
+    from trackdecay.commands.noise import add_pass_by_options
     from trackdecay.design.objectives import AGGREGATES, OBJECTIVES
     from trackdecay.design.space import LAYOUTS, MAX_STAGES
 
@@ -66,7 +79,11 @@ def register(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--layout", choices=LAYOUTS, default=None, help="default chain")
     parser.add_argument(
-        "--objective", choices=tuple(OBJECTIVES), default=None, help="default a_weighted"
+        "--objective",
+        choices=tuple(OBJECTIVES),
+        default=None,
+        help="default a_weighted (rail-radiated noise); pass_by: the total pass-by rolling "
+        "noise (CNOSSOS-EU, the vehicle and track options below)",
     )
     parser.add_argument(
         "--aggregate", choices=tuple(AGGREGATES), default=None, help="over the tracks; default mean"
@@ -75,6 +92,7 @@ def register(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--spectrum", default=None, metavar="CSV", help="rail vibration level, band_hz,level_db"
     )
+    add_pass_by_options(parser, overrides="[design.pass_by]")
     parser.add_argument("--force", action="store_true", help="replace a non-empty DIR")
     parser.add_argument("--no-figures", action="store_true", help="skip front.png and tdr.png")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
@@ -110,6 +128,30 @@ def _check_position_range(bounds: tuple[float, float], tracks: list[Track]) -> N
             )
 
 
+def _mean(values: object) -> float:
+    import numpy as np
+
+    return float(np.mean(values))  # type: ignore[call-overload]
+
+
+def _pass_by(request: DesignRequest, args: argparse.Namespace) -> PassBySettings:
+    """``[design.pass_by]`` with the options given on the command line over it."""
+    from trackdecay.config.pass_by import KEYS, build_pass_by, cli_values, parse_pass_by
+    from trackdecay.design.table import check_rail_share
+
+    given = parse_pass_by(cli_values(args))
+    if not given:
+        return request.pass_by
+    fields = request.pass_by.keywords()
+    if "roughness" not in given and {"rail_roughness", "wheel_roughness"} & set(given):
+        fields["roughness"] = None  # the classes given replace the file's combined spectrum
+    fields.update(given)
+    names = {key: None if key in given else "design.pass_by" for key in KEYS}
+    settings = build_pass_by(fields, names)
+    check_rail_share(settings, request.bands, "design.pass_by.rail_share")
+    return settings
+
+
 def run(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
@@ -137,6 +179,7 @@ def run(args: argparse.Namespace) -> int:
             request = replace(request, **{name: getattr(args, name)})
     if request.seed < 0:
         raise UserError(f"--seed {request.seed} must be >= 0")
+    request = replace(request, pass_by=_pass_by(request, args))
     spectrum_path = Path(args.spectrum) if args.spectrum else request.spectrum
     damper_axes = [a.name for a in study.axes if a.name.split(".")[0] == "damper"]
     if damper_axes:
@@ -182,6 +225,7 @@ def run(args: argparse.Namespace) -> int:
             search=request.search,
             settings=settings,
             progress=not args.no_progress,
+            pass_by=request.pass_by,
         )
     except UserError:
         raise
@@ -203,14 +247,18 @@ def run(args: argparse.Namespace) -> int:
         if result.objective.minimises_mass and met:
             print(f"  without dampers {', '.join(met)} already meet the constraints")
     ref = result.reference
+    noise = "A-weighted pass-by total / rail-only change"
     if ref is not None:
         print(
             f"  reference damper  {ref.mass_per_bay:7.3f} kg/bay  objective {ref.value:8.2f} {unit}"
+            f"  {noise} {_mean(ref.pass_by_total):+.2f} / {_mean(ref.pass_by_rail):+.2f} dB"
         )
     for d in result.designs:
         flag = "" if d.evaluated.feasible else "  (constraints not met)"
+        e = d.evaluated
         print(
-            f"  budget {d.budget:7.3f} kg/bay  objective {d.value:8.2f} {unit}  natural "
+            f"  budget {d.budget:7.3f} kg/bay  objective {d.value:8.2f} {unit}  {noise} "
+            f"{_mean(e.pass_by_total):+.2f} / {_mean(e.pass_by_rail):+.2f} dB  natural "
             f"frequencies {', '.join(f'{f:.0f}' for f in d.damper.natural_frequencies())} Hz{flag}"
         )
     sys.stdout.flush()

@@ -55,7 +55,7 @@ from trackdecay.io.measurements import csv_number as _number
 from trackdecay.io.measurements import csv_rows
 
 if TYPE_CHECKING:
-    from trackdecay.noise.pass_by import NoiseChange, RoughnessSpectrum
+    from trackdecay.noise.pass_by import NoiseChange
 
 NAME = "noise"
 HELP = "pass-by noise change of a track treatment (CNOSSOS-EU rolling noise) from its TDR"
@@ -63,7 +63,6 @@ ORDER = 35
 
 RATE_COLUMNS = ("tdr_db_per_m", "decay_rate_db_per_m")
 WITHOUT_COLUMN = "decay_rate_without_db_per_m"
-ROUGHNESS_HEADER = ("wavelength_mm", "level_db")
 #: Output files, in the order they are written.
 OUTPUTS = ("bands.csv", "summary.json", "components.png")
 #: Column names of bands.csv for the NoiseChange arrays, with their units.
@@ -110,37 +109,48 @@ def register(parser: argparse.ArgumentParser) -> None:
     o.add_argument("--force", action="store_true", help="replace DIR if it is not empty")
 
 
-def add_pass_by_options(parser: argparse.ArgumentParser) -> None:
+def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | None = None) -> None:
     """The vehicle, track and model options of the pass-by change (read back with
-    :func:`pass_by_options`); any command that reports a pass-by change can take them."""
+    :func:`pass_by_options`, or :func:`trackdecay.config.pass_by.cli_values`); any command
+    that reports a pass-by change can take them.
+
+    ``overrides``: the study-file table they override (e.g. ``"[design.pass_by]"``); then
+    an option not given is ``None`` and the table (else the default) applies.
+    """
     from trackdecay.noise import pass_by as pass_by
 
-    v = parser.add_argument_group("vehicle and track (CNOSSOS-EU classes)")
-    v.add_argument("--speed", default="130 km/h", help='train speed with unit (default "130 km/h")')
+    def default(value: object) -> object:
+        return None if overrides else value
+
+    title = "vehicle and track (CNOSSOS-EU classes)"
+    v = parser.add_argument_group(title + (f"; override {overrides}" if overrides else ""))
+    v.add_argument(
+        "--speed", default=default("130 km/h"), help='train speed with unit (default "130 km/h")'
+    )
     v.add_argument(
         "--track",
-        default=pass_by.DEFAULT_TRACK_CLASS,
+        default=default(pass_by.DEFAULT_TRACK_CLASS),
         help=f"track class of Table G-3 (default {pass_by.DEFAULT_TRACK_CLASS}; see above)",
     )
     v.add_argument(
         "--wheel",
-        default="920 mm",
+        default=default("920 mm"),
         help='wheel diameter: 680, 840, 920 or 1200 mm (default "920 mm")',
     )
     v.add_argument(
         "--wheel-load",
-        default="50 kN",
+        default=default("50 kN"),
         help="wheel load for the contact filter: 25, 50 or 100 kN (wheels > 800 mm), 50 kN "
         'otherwise (default "50 kN")',
     )
     v.add_argument(
         "--rail-roughness",
-        default=pass_by.DEFAULT_RAIL_ROUGHNESS,
+        default=default(pass_by.DEFAULT_RAIL_ROUGHNESS),
         help=f"E, M or a CSV wavelength_mm,level_db (default {pass_by.DEFAULT_RAIL_ROUGHNESS})",
     )
     v.add_argument(
         "--wheel-roughness",
-        default=pass_by.DEFAULT_WHEEL_ROUGHNESS,
+        default=default(pass_by.DEFAULT_WHEEL_ROUGHNESS),
         help=f"c, k, n or a CSV wavelength_mm,level_db (default {pass_by.DEFAULT_WHEEL_ROUGHNESS})",
     )
     v.add_argument(
@@ -150,33 +160,33 @@ def add_pass_by_options(parser: argparse.ArgumentParser) -> None:
         help="measured combined wheel + rail roughness, CSV wavelength_mm,level_db (replaces "
         "--rail-roughness and --wheel-roughness)",
     )
-    v.add_argument("--superstructure", action="store_true",
+    v.add_argument("--superstructure", action="store_true", default=default(False),
                    help="add the freight-wagon superstructure term")  # fmt: skip
     m = parser.add_argument_group("model choices")
     m.add_argument(
         "--rail-share",
         type=float,
-        default=1.0,
+        default=default(1.0),
         help="the rail's fraction of the track term's sound power, in (0, 1], every band "
         "(default 1: the TDR change applies to the whole track term)",
     )
     m.add_argument(
         "--axles-per-metre",
         type=float,
-        default=pass_by.DEFAULT_AXLES_PER_METRE,
+        default=default(pass_by.DEFAULT_AXLES_PER_METRE),
         help=f"axles per metre of train [1/m] (default {pass_by.DEFAULT_AXLES_PER_METRE:g}; "
         "levels only, no change depends on it)",
     )
     m.add_argument(
         "--interpolation",
         choices=["energy", "level"],
-        default="energy",
+        default=default("energy"),
         help="wavelength-to-frequency reading of the roughness (default energy)",
     )
     m.add_argument(
         "--over",
         choices=["all", "treated"],
-        default="all",
+        default=default("all"),
         help="A-weighted sums over all bands 50 Hz - 10 kHz (untreated bands unchanged; "
         "default) or over the bands with decay rates only",
     )
@@ -267,40 +277,6 @@ def _check_rates(
             )
 
 
-def read_roughness(path: str, what: str) -> RoughnessSpectrum:
-    """A roughness spectrum from a CSV ``wavelength_mm,level_db`` [dB re 1 um]."""
-    from trackdecay.noise.pass_by import RoughnessSpectrum
-
-    rows = iter(_rows(path))
-    first = next(rows, None)
-    header = ",".join(ROUGHNESS_HEADER)
-    if first is None or set(first[1]) != set(ROUGHNESS_HEADER):
-        got = "an empty file" if first is None else ",".join(first[1])
-        raise UserError(f"{what} {path}: expected the header {header}, got {got}")
-    col = {n: i for i, n in enumerate(first[1])}
-    lam, level = [], []
-    for line, row in rows:
-        if len(row) != 2:
-            raise UserError(f"{path}, line {line}: {len(row)} fields, the header has 2")
-        lam.append(_number(row[col["wavelength_mm"]], "wavelength_mm", line, path) / 1000)
-        level.append(_number(row[col["level_db"]], "level_db", line, path))
-    try:
-        return RoughnessSpectrum(np.array(lam), np.array(level), label=Path(path).name)
-    except ValueError as exc:
-        raise UserError(f"{what} {path}: {exc}") from None
-
-
-def _roughness_arg(value: str, flag: str, codes: tuple[str, ...]) -> str | RoughnessSpectrum:
-    if value in codes:
-        return value
-    if Path(value).is_file():
-        return read_roughness(value, flag)
-    raise UserError(
-        f"{flag} {value!r} is neither a class nor a file; accepted: {', '.join(codes)} or a "
-        f"CSV {','.join(ROUGHNESS_HEADER)}"
-    )
-
-
 # --------------------------------------------------------------------------- writing
 
 
@@ -361,49 +337,10 @@ def _write_all(result: NoiseChange, out: Path, force: bool) -> None:
 def pass_by_options(args: argparse.Namespace) -> dict[str, Any]:
     """Keyword arguments of :func:`trackdecay.pass_by_change` from the options of
     :func:`add_pass_by_options`; ``UserError`` naming the option."""
-    from trackdecay.config import LENGTH, Kind, parse_quantity
-    from trackdecay.noise import cnossos_tables as tables
-    from trackdecay.noise.pass_by import MAX_SPEED, track_class_code
+    from trackdecay.config.pass_by import KEYS, build_pass_by, cli_values, parse_pass_by
 
-    speed = parse_quantity(
-        args.speed, "--speed", Kind("m/s", "speed", '"130 km/h"', 0.0, MAX_SPEED)
-    )
-    wheel = parse_quantity(args.wheel, "--wheel", LENGTH)
-    load = parse_quantity(args.wheel_load, "--wheel-load", Kind("N", "force", '"50 kN"'))
-    try:
-        track = track_class_code(args.track)
-    except ValueError as exc:
-        raise UserError(f"--track: {exc}") from None
-    if not (math.isfinite(args.rail_share) and 0 < args.rail_share <= 1):
-        raise UserError(f"--rail-share {args.rail_share:g} is out of range; accepted: (0, 1]")
-    if not (math.isfinite(args.axles_per_metre) and 0 < args.axles_per_metre <= 10):
-        raise UserError(
-            f"--axles-per-metre {args.axles_per_metre:g} is out of range; accepted: (0, 10] per m"
-        )
-    if args.roughness is not None:
-        combined = read_roughness(args.roughness, "--roughness")
-        rail: str | RoughnessSpectrum = tables.RAIL_ROUGHNESS.codes[0]
-        wheel_rough: str | RoughnessSpectrum = tables.WHEEL_ROUGHNESS.codes[0]
-    else:
-        combined = None
-        rail = _roughness_arg(args.rail_roughness, "--rail-roughness", tables.RAIL_ROUGHNESS.codes)
-        wheel_rough = _roughness_arg(
-            args.wheel_roughness, "--wheel-roughness", tables.WHEEL_ROUGHNESS.codes
-        )
-    return {
-        "speed": speed,
-        "track_class": track,
-        "wheel_diameter": wheel,
-        "roughness": combined,
-        "rail_roughness": rail,
-        "wheel_roughness": wheel_rough,
-        "wheel_load": load,
-        "rail_share": args.rail_share,
-        "axles_per_metre": args.axles_per_metre,
-        "superstructure": args.superstructure,
-        "interpolation": args.interpolation,
-        "a_weighted_over": args.over,
-    }
+    fields = parse_pass_by(cli_values(args))
+    return dict(build_pass_by(fields, dict.fromkeys(KEYS)).keywords())
 
 
 def run(args: argparse.Namespace) -> int:

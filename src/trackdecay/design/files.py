@@ -2,9 +2,12 @@
 
 :func:`write_outputs` writes the whole folder (to a temporary name, renamed into place):
 
-    summary.json            every budget: mass, objective, A-weighted change, stages, the
-                            reference damper on the same tracks, search statistics, the
-                            STARDAMP-style estimate and its error, the sensitivity table
+    summary.json            every budget: mass, objective, the A-weighted rail-noise change
+                            of the ``a_weighted`` objective, the total pass-by change and
+                            the rail-only change as ``trackdecay noise`` reports them
+                            (:data:`DEFINITIONS`), stages, the reference damper on the same
+                            tracks, search statistics, the STARDAMP-style estimate and its
+                            error, the sensitivity table
     front.csv, front.png    the mass-vs-objective front (and front.svg)
     tdr.csv, tdr.png        TDR without dampers / with the reference damper / with each design,
                             with the STARDAMP-style estimate and its error
@@ -26,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from trackdecay.io.atomic import publish
+from trackdecay.noise.pass_by import VALIDITY
 
 if TYPE_CHECKING:
     import pandas as pd  # type: ignore[import-untyped]
@@ -33,6 +37,20 @@ if TYPE_CHECKING:
     from trackdecay.config import Study
     from trackdecay.design.result import Design, DesignResult, Evaluated
     from trackdecay.model import Damper
+
+
+#: What each change in ``summary.json`` is (negative = quieter, every one).
+DEFINITIONS = {
+    "objective": "the number the design optimised (see objective.name; its unit)",
+    "a_weighted_change_db": "rail-radiated sound only, over the design bands: the "
+    "'a_weighted' objective (10 lg(TDR_without/TDR_with) per band, weighted by the rail "
+    "vibration spectrum and 1/TDR_without, A-weighted)",
+    "a_weighted_total_change_db": "TOTAL pass-by rolling noise (CNOSSOS-EU track + vehicle "
+    "terms, settings under pass_by): the 'pass_by' objective; as 'trackdecay noise'",
+    "a_weighted_rail_change_db": "rail-radiated sound only, weighted by the CNOSSOS-EU track "
+    "term (settings under pass_by); as 'trackdecay noise'",
+    "sign": "negative = quieter",
+}
 
 
 def _number(value: float) -> float | None:
@@ -60,6 +78,10 @@ def _evaluated(item: Evaluated) -> dict[str, Any]:
         "objective_per_track": [_number(v) for v in item.values],
         "a_weighted_change_db": float(np.mean(item.a_weighted)),
         "a_weighted_change_db_per_track": [float(v) for v in item.a_weighted],
+        "a_weighted_total_change_db": float(np.mean(item.pass_by_total)),
+        "a_weighted_rail_change_db": float(np.mean(item.pass_by_rail)),
+        "a_weighted_total_change_db_per_track": [float(v) for v in item.pass_by_total],
+        "a_weighted_rail_change_db_per_track": [float(v) for v in item.pass_by_rail],
         "feasible": item.feasible,
         "stages": _stages(item.damper),
         "natural_frequencies_hz": [float(v) for v in item.damper.natural_frequencies()],
@@ -94,6 +116,11 @@ def summary(result: DesignResult) -> dict[str, Any]:
             entry["a_weighted_change_vs_reference_db"] = float(
                 np.mean(design.evaluated.a_weighted) - np.mean(ref.a_weighted)
             )
+            entry["reference_a_weighted_total_change_db"] = float(np.mean(ref.pass_by_total))
+            entry["reference_a_weighted_rail_change_db"] = float(np.mean(ref.pass_by_rail))
+            entry["a_weighted_total_change_vs_reference_db"] = float(
+                np.mean(design.evaluated.pass_by_total) - np.mean(ref.pass_by_total)
+            )
         entry["search"] = {
             "objective": _number(design.search_value),
             "study_minus_search_objective": _number(design.value - design.search_value),
@@ -122,6 +149,11 @@ def summary(result: DesignResult) -> dict[str, Any]:
             "name": result.objective.name,
             "description": result.objective.description,
             "unit": result.objective.unit,
+        },
+        "definitions": DEFINITIONS,
+        "pass_by": {
+            **result.pass_by.rolling_noise().describe(),
+            "validity": VALIDITY,
         },
         "aggregate": result.aggregate.name,
         "layout": result.layout,

@@ -3,7 +3,7 @@
 Each :class:`Objective` turns one :class:`Case` (a track, a force position, the decay rates
 without and with the damper) into a number; the search averages it over the force positions,
 then combines the tracks with an entry of :data:`AGGREGATES` (mean or worst case). Adding an
-objective (e.g. the total pass-by noise change) is one entry in :data:`OBJECTIVES`.
+objective is one entry in :data:`OBJECTIVES`.
 
 Objectives
 ----------
@@ -18,6 +18,14 @@ Objectives
     Damper mass per bay [kg] subject to the EN ISO 3095:2013 vertical decay-rate limits in
     every design band that has one; lower is better, designs that miss a limit rank after
     every design that meets them all.
+``pass_by``
+    A-weighted change of the TOTAL pass-by rolling noise [dB], CNOSSOS-EU track + vehicle
+    terms with the damper changing the rail's share of the track term
+    (``NoiseChange.a_weighted_total_change`` of :func:`trackdecay.noise.pass_by_change`, for
+    the vehicle, track class and roughness of :class:`trackdecay.noise.PassBySettings`);
+    lower is better. The rolling-noise terms do not depend on the damper: they are computed
+    once per design (:meth:`trackdecay.noise.RollingNoise.weights`) and reach the objective
+    in :attr:`Case.pass_by`.
 """
 
 from __future__ import annotations
@@ -30,6 +38,7 @@ from numpy.typing import NDArray
 
 from trackdecay import noise
 from trackdecay.bands import Bands
+from trackdecay.noise.pass_by import TreatmentWeights
 from trackdecay.standards import DEFAULT_LIMITS
 
 #: Score added per unit of constraint violation (a relative shortfall, see
@@ -53,6 +62,9 @@ class Case:
         Rail vibration level per band without treatment [dB]; ``None``: flat.
     target : ndarray of bool, shape (n_band,)
         Bands an objective restricted to target bands uses.
+    pass_by : TreatmentWeights or None
+        The rolling noise of the design's vehicle and track over ``bands``, precomputed
+        (:meth:`trackdecay.noise.RollingNoise.weights`); ``None``: not available.
     """
 
     bands: Bands
@@ -61,6 +73,7 @@ class Case:
     mass_per_bay: float
     rail_vibration_level: NDArray[np.float64] | None
     target: NDArray[np.bool_]
+    pass_by: TreatmentWeights | None = None
 
 
 def _no_violation(case: Case) -> float:
@@ -117,6 +130,13 @@ def a_weighted_change(case: Case) -> float:
     )
 
 
+def pass_by_total_change(case: Case) -> float:
+    """A-weighted total pass-by rolling-noise change [dB] (module docstring)."""
+    if case.pass_by is None:
+        raise ValueError("the pass_by objective needs Case.pass_by (RollingNoise.weights)")
+    return case.pass_by.changes(case.tdr_without, case.tdr_with)[0]
+
+
 def mean_tdr_gain(case: Case) -> float:
     """Mean of ``TDR_with - TDR_without`` over the target bands [dB/m]."""
     gain = case.tdr_with - case.tdr_without
@@ -166,6 +186,12 @@ OBJECTIVES: dict[str, Objective] = {
             minimises_mass=True,
             violation=iso3095_shortfall,
             score=_mass_score,
+        ),
+        Objective(
+            "pass_by",
+            "A-weighted change of the total pass-by rolling noise (CNOSSOS-EU)",
+            "dB",
+            pass_by_total_change,
         ),
     )
 }

@@ -52,7 +52,7 @@ def plot_front(result: DesignResult, ax: Axes | None = None, **kwargs: Any) -> A
     ax.set_ylabel(f"{result.objective.description} [{unit}]", fontsize="small")
     tracks = result.track_labels
     what = tracks[0] if len(tracks) == 1 else f"{result.aggregate.description} of {len(tracks)}"
-    ax.set_title(f"Mass vs objective: {what}", fontsize="small")
+    ax.set_title(f"Mass vs objective '{result.objective.name}': {what}", fontsize="small")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")
     return ax

@@ -18,6 +18,7 @@ from trackdecay.decay_result import PARTITION_EXTENT_BAYS, POINTS_PER_BAND
 from trackdecay.design.objectives import Aggregate, Objective
 from trackdecay.design.space import DesignBounds
 from trackdecay.model import Damper, Track
+from trackdecay.noise.pass_by import PassBySettings
 
 if TYPE_CHECKING:
     import pandas as pd  # type: ignore[import-untyped]
@@ -110,6 +111,14 @@ class Evaluated:
         STARDAMP-style estimate ``TDR_without + DR_dampers`` [dB/m].
     stardamp_a_weighted : ndarray of float, shape (n_track,)
         A-weighted change from the estimate instead of the full model [dB].
+    pass_by_total : ndarray of float, shape (n_track,)
+        A-weighted change of the TOTAL pass-by rolling noise per track [dB] (CNOSSOS-EU
+        track + vehicle, :attr:`DesignResult.pass_by`; mean over the force positions),
+        whatever the objective: ``a_weighted_total_change_db`` of ``trackdecay noise``.
+    pass_by_rail : ndarray of float, shape (n_track,)
+        A-weighted change of the rail-radiated sound alone, weighted by the CNOSSOS-EU track
+        term over 50 Hz - 10 kHz [dB]: ``a_weighted_rail_change_db`` of ``trackdecay noise``
+        (``a_weighted`` weights the design bands by the rail vibration and ``1 / TDR``).
     """
 
     damper: Damper
@@ -122,6 +131,8 @@ class Evaluated:
     tdr: NDArray[np.float64]
     stardamp: NDArray[np.float64]
     stardamp_a_weighted: NDArray[np.float64]
+    pass_by_total: NDArray[np.float64]
+    pass_by_rail: NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -202,6 +213,9 @@ class DesignResult:
     without_feasible : ndarray of bool, shape (n_track,)
         Whether each track already meets the objective's own constraints without dampers
         (``least_mass``: the EN ISO 3095 limits; then no damper is needed).
+    pass_by : PassBySettings
+        Vehicle, track class and roughness of the pass-by numbers (and of the ``pass_by``
+        objective).
     """
 
     designs: tuple[Design, ...]
@@ -222,6 +236,7 @@ class DesignResult:
     rail_vibration_level: NDArray[np.float64] | None = None
     target_bands: tuple[float, ...] = ()
     without_feasible: NDArray[np.bool_] | None = None
+    pass_by: PassBySettings = dataclasses.field(default_factory=PassBySettings)
 
     def __post_init__(self) -> None:
         want = (len(self.tracks), len(self.force_positions), len(self.bands))
@@ -242,22 +257,38 @@ class DesignResult:
     def front(self) -> pd.DataFrame:
         """The mass-vs-objective front: one row per budget.
 
-        Columns ``budget_kg_per_bay, mass_kg_per_bay, objective, a_weighted_change_db,
-        reference_objective, reference_a_weighted_change_db, feasible, search_objective,
-        evaluations, seconds`` (objective in :attr:`Objective.unit`; A-weighted changes are
-        the mean over the tracks).
+        Columns ``objective_name, objective_unit, budget_kg_per_bay, mass_kg_per_bay,
+        objective, a_weighted_change_db, a_weighted_total_change_db,
+        a_weighted_rail_change_db, reference_objective, reference_a_weighted_change_db,
+        reference_a_weighted_total_change_db, reference_a_weighted_rail_change_db, feasible,
+        search_objective, evaluations, seconds`` (``objective`` is the
+        :attr:`objective` named in the first column, in its unit; the A-weighted changes are
+        the mean over the tracks: ``a_weighted_change_db`` the rail-noise change of the
+        ``a_weighted`` objective, ``a_weighted_total_change_db`` the total pass-by change and
+        ``a_weighted_rail_change_db`` the rail-only change as ``trackdecay noise`` reports
+        them).
         """
         import pandas as pd
 
         ref = self.reference
+
+        def mean(item: Evaluated | None, name: str) -> float:
+            return float(np.mean(getattr(item, name))) if item is not None else np.nan
+
         rows = [
             {
+                "objective_name": self.objective.name,
+                "objective_unit": self.objective.unit,
                 "budget_kg_per_bay": d.budget,
                 "mass_kg_per_bay": d.evaluated.mass_per_bay,
                 "objective": d.value,
-                "a_weighted_change_db": float(np.mean(d.evaluated.a_weighted)),
+                "a_weighted_change_db": mean(d.evaluated, "a_weighted"),
+                "a_weighted_total_change_db": mean(d.evaluated, "pass_by_total"),
+                "a_weighted_rail_change_db": mean(d.evaluated, "pass_by_rail"),
                 "reference_objective": ref.value if ref else np.nan,
-                "reference_a_weighted_change_db": float(np.mean(ref.a_weighted)) if ref else np.nan,
+                "reference_a_weighted_change_db": mean(ref, "a_weighted"),
+                "reference_a_weighted_total_change_db": mean(ref, "pass_by_total"),
+                "reference_a_weighted_rail_change_db": mean(ref, "pass_by_rail"),
                 "feasible": d.evaluated.feasible,
                 "search_objective": d.search_value,
                 "evaluations": d.evaluations,

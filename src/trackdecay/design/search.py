@@ -12,10 +12,11 @@ budget's design scaled up.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -48,6 +49,7 @@ from trackdecay.design.result import (
 from trackdecay.design.space import LAYOUTS, MAX_STAGES, DesignBounds, DesignSpace, scaled
 from trackdecay.design.stardamp import stardamp_estimate
 from trackdecay.model import Damper, DamperStage, Track
+from trackdecay.noise.pass_by import PassBySettings, TreatmentWeights
 from trackdecay.presets import RAIL_DAMPER
 from trackdecay.response import Position, resolve_position
 
@@ -80,6 +82,7 @@ class _Engine:
     search: SearchSettings
     settings: TdrSettings
     seed: int
+    pass_by: TreatmentWeights
 
     def __post_init__(self) -> None:
         self.bare = tuple(t.without_dampers() for t in self.tracks)
@@ -131,7 +134,13 @@ class _Engine:
         for i in range(len(self.tracks)):
             cases = [
                 Case(
-                    self.bands, tdr_without[i, p], tdr_with[i, p], mass, self.spectrum, self.target
+                    self.bands,
+                    tdr_without[i, p],
+                    tdr_with[i, p],
+                    mass,
+                    self.spectrum,
+                    self.target,
+                    self.pass_by,
                 )
                 for p in range(len(self.positions))
             ]
@@ -150,7 +159,15 @@ class _Engine:
             [
                 all(
                     self.objective.violation(
-                        Case(self.bands, w[i, p], w[i, p], 0.0, self.spectrum, self.target)
+                        Case(
+                            self.bands,
+                            w[i, p],
+                            w[i, p],
+                            0.0,
+                            self.spectrum,
+                            self.target,
+                            self.pass_by,
+                        )
                     )
                     == 0
                     for p in range(len(self.positions))
@@ -182,6 +199,15 @@ class _Engine:
             ]
         )
         _, _, estimate_a, _ = self.judge(damper, estimate, without, budget, a_weighted)
+        pass_by = np.array(
+            [
+                np.mean(
+                    [self.pass_by.changes(without[i, p], tdr[i, p]) for p in range(tdr.shape[1])],
+                    axis=0,
+                )
+                for i in range(tdr.shape[0])
+            ]
+        )  # (n_track, 2): total, rail-only
         f_min = self.bounds.min_resonance
         resonance_ok = f_min is None or damper.natural_frequencies()[0] >= f_min * (1 - 1e-9)
         return Evaluated(
@@ -195,6 +221,8 @@ class _Engine:
             tdr=tdr,
             stardamp=estimate,
             stardamp_a_weighted=estimate_a,
+            pass_by_total=pass_by[:, 0],
+            pass_by_rail=pass_by[:, 1],
         )
 
     def feasible(self, damper: Damper, position: float | None, budget: float) -> bool:
@@ -414,6 +442,7 @@ def design_damper(
     settings: TdrSettings | None = None,
     sensitivity: bool = True,
     progress: bool | ProgressCallback = False,
+    pass_by: PassBySettings | Mapping[str, Any] | None = None,
 ) -> DesignResult:
     """Optimise a rail damper for one or more tracks at one or more mass budgets.
 
@@ -429,7 +458,9 @@ def design_damper(
     bounds : DesignBounds, optional
         Stiffness, loss-factor, stage-mass, position and first-resonance constraints.
     objective : str or Objective
-        A key of :data:`trackdecay.design.objectives.OBJECTIVES` (default ``"a_weighted"``).
+        A key of :data:`trackdecay.design.objectives.OBJECTIVES`: ``"a_weighted"`` (default,
+        rail-radiated noise), ``"pass_by"`` (total pass-by rolling noise, CNOSSOS-EU),
+        ``"tdr_gain"``, ``"least_mass"``.
     seed : int
         Seed of the search: the same seed gives the same designs.
     layout : {"chain", "parallel"}
@@ -453,6 +484,13 @@ def design_damper(
         Tabulate the objective change for +-10 % on each design quantity.
     progress : bool or callable
         A progress bar on stderr, nothing, or ``progress(label, evaluations, best score)``.
+    pass_by : PassBySettings or mapping, optional
+        Vehicle, track class, roughness and rail share of the pass-by change (the keywords
+        of :func:`trackdecay.pass_by_change`; default its defaults: 130 km/h, M/M, 920 mm
+        wheels, rail roughness M, disc-braked wheels). The ``pass_by`` objective optimises
+        the A-weighted total change; whatever the objective, each design reports it beside
+        the rail-only change (:attr:`Evaluated.pass_by_total`, ``pass_by_rail``). A
+        per-band ``rail_share`` has one value per design band.
 
     Returns
     -------
@@ -505,6 +543,7 @@ def design_damper(
             )
     if not force_positions:
         raise ValueError("force_positions must hold at least one position")
+    weights = _pass_by_weights(pass_by, bands)
     labels = tuple(resolve_position(track_set[0], p)[1] for p in force_positions)
     dampers_per_bay = _positions_of(track_set)
     if bounds.position is not None:
@@ -531,6 +570,7 @@ def design_damper(
         search=search,
         settings=settings,
         seed=seed,
+        pass_by=weights,
     )
     reference_result = None
     if reference is not None:
@@ -565,4 +605,38 @@ def design_damper(
         rail_vibration_level=spectrum,
         target_bands=tuple(float(b) for b in bands.nominal[target]),
         without_feasible=engine.without_feasible(),
+        pass_by=_pass_by_settings(pass_by),
     )
+
+
+def _pass_by_settings(pass_by: PassBySettings | Mapping[str, Any] | None) -> PassBySettings:
+    """``pass_by`` as :class:`PassBySettings` (a mapping: its keywords)."""
+    if pass_by is None:
+        return PassBySettings()
+    if isinstance(pass_by, PassBySettings):
+        return pass_by
+    if isinstance(pass_by, Mapping):
+        known = {f.name for f in dataclasses.fields(PassBySettings)}
+        unknown = sorted(str(k) for k in pass_by if k not in known)
+        if unknown:
+            raise ValueError(
+                f"pass_by has no field {unknown[0]!r}; accepted: {', '.join(sorted(known))}"
+            )
+        return PassBySettings(**pass_by)
+    raise ValueError(
+        f"pass_by must be a PassBySettings or a mapping of its fields, got {pass_by!r}"
+    )
+
+
+def _pass_by_weights(
+    pass_by: PassBySettings | Mapping[str, Any] | None, bands: Bands
+) -> TreatmentWeights:
+    """The rolling noise of ``pass_by`` over the design bands, computed once per design."""
+    settings = _pass_by_settings(pass_by)
+    share = np.asarray(settings.rail_share)
+    if share.ndim == 1 and share.size != len(bands):
+        raise ValueError(
+            f"pass_by.rail_share has {share.size} values; accepted: one number or one per "
+            f"design band ({len(bands)} bands, {bands.nominal[0]:g}-{bands.nominal[-1]:g} Hz)"
+        )
+    return settings.rolling_noise().weights(bands.nominal)

@@ -6,7 +6,7 @@
     mass = ["3 kg", "5 kg", "7.164 kg"]   # damper mass budgets per sleeper bay
     stages = 2                            # 1 to 3 masses
     layout = "chain"                      # or "parallel": single-stage absorbers side by side
-    objective = "a_weighted"              # or "tdr_gain", "least_mass"
+    objective = "a_weighted"              # or "pass_by", "tdr_gain", "least_mass"
     aggregate = "mean"                    # robust design over the grid's tracks: or "worst"
     force_positions = ["midspan"]         # the objective is their mean
     bands = { min = "100 Hz", max = "2000 Hz" }        # 50-5000 Hz
@@ -23,6 +23,13 @@
     generations = 60
     tolerance = 0.005                     # objective spread that ends the global stage
     points_per_band = 8
+    [design.pass_by]                      # vehicle, track, roughness of the pass-by change
+    speed = "130 km/h"                    # (the "pass_by" objective, and reported always;
+    track_class = "M/M"                   #  keys: trackdecay.config.pass_by)
+    wheel_diameter = "920 mm"
+    rail_roughness = "M"
+    wheel_roughness = "n"
+    rail_share = 1.0                      # or one per design band
 
 Every value is checked here; a problem raises :class:`trackdecay.errors.UserError` naming the
 field, the value and what is accepted.
@@ -42,6 +49,8 @@ from numpy.typing import NDArray
 
 from trackdecay.bands import NOMINAL, Bands, third_octave_bands
 from trackdecay.config import FREQUENCY, LENGTH, STIFFNESS, Kind, parse_quantity
+from trackdecay.config.pass_by import KEYS as PASS_BY_KEYS
+from trackdecay.config.pass_by import build_pass_by, parse_pass_by
 from trackdecay.design.objectives import AGGREGATES, DEFAULT_OBJECTIVE, OBJECTIVES
 from trackdecay.design.result import SearchSettings
 from trackdecay.design.search import MAX_BUDGETS
@@ -55,6 +64,7 @@ from trackdecay.design.space import (
 )
 from trackdecay.errors import UserError
 from trackdecay.model import MAX_LOSS_FACTOR
+from trackdecay.noise.pass_by import PassBySettings
 from trackdecay.response import Position
 
 KEYS = (
@@ -74,6 +84,7 @@ KEYS = (
     "min_resonance",
     "seed",
     "search",
+    "pass_by",
 )
 SEARCH_KEYS = ("population", "generations", "tolerance", "points_per_band", "polish_evaluations")
 #: Plausible damper mass budgets per bay [kg].
@@ -103,6 +114,8 @@ class DesignRequest:
     bounds: DesignBounds
     seed: int
     search: SearchSettings
+    pass_by: PassBySettings
+    """Vehicle, track and roughness of the pass-by change (``[design.pass_by]``)."""
 
 
 def _fmt(value: object) -> str:
@@ -256,6 +269,11 @@ def parse_design(table: object, base: Path = Path(), where: str = "design") -> D
         resonance = parse_quantity(given["min_resonance"], f"{where}.min_resonance", FREQUENCY)
     seed = _integer(given.get("seed", 0), f"{where}.seed", 0, 2**32 - 1)
     search = _search(given.get("search", {}), f"{where}.search")
+    pass_by_where = f"{where}.pass_by"
+    pass_by_table = _table(given.get("pass_by", {}), pass_by_where, '{ speed = "130 km/h" }')
+    fields = parse_pass_by(pass_by_table, pass_by_where, base)
+    pass_by = build_pass_by(fields, dict.fromkeys(PASS_BY_KEYS, pass_by_where))
+    check_rail_share(pass_by, bands, f"{pass_by_where}.rail_share")
     try:
         bounds = DesignBounds(stiffness, loss, fraction, position, resonance)
     except ValueError as exc:
@@ -273,7 +291,18 @@ def parse_design(table: object, base: Path = Path(), where: str = "design") -> D
         bounds=bounds,
         seed=seed,
         search=search,
+        pass_by=pass_by,
     )
+
+
+def check_rail_share(pass_by: PassBySettings, bands: Bands, where: str) -> None:
+    """A per-band rail share needs one value per design band."""
+    share = pass_by.rail_share
+    if isinstance(share, tuple) and len(share) != len(bands):
+        raise UserError(
+            f"{where} gives {len(share)} values; accepted: one number or one per design band "
+            f"({len(bands)} bands, {bands.nominal[0]:g}-{bands.nominal[-1]:g} Hz)"
+        )
 
 
 def _search(value: object, where: str) -> SearchSettings:

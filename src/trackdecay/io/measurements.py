@@ -9,7 +9,8 @@ headers
     position_m,band_hz,level             one-third-octave band magnitude (linear, > 0)
 
 positions [m] measured from the response point, starting at 0 and increasing, the same
-frequency axis at every position; and a rail vibration spectrum ``band_hz,level_db``.
+frequency axis at every position; a rail vibration spectrum ``band_hz,level_db``; and a
+roughness spectrum ``wavelength_mm,level_db`` (:func:`read_roughness`).
 Every problem raises :class:`~trackdecay.errors.UserError` naming the file, the line and the
 column.
 """
@@ -20,21 +21,28 @@ import csv
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from trackdecay.errors import UserError
 
+if TYPE_CHECKING:
+    from trackdecay.noise.pass_by import RoughnessSpectrum
+
+ROUGHNESS_HEADER = ("wavelength_mm", "level_db")
+
 __all__ = [
     "BAND_HEADER",
     "NARROW_HEADER",
+    "ROUGHNESS_HEADER",
     "Measurement",
     "csv_number",
     "csv_rows",
     "read_measurement",
     "read_rail_spectrum",
+    "read_roughness",
 ]
 
 NARROW_HEADER = ("position_m", "frequency_hz", "real", "imag")
@@ -243,3 +251,29 @@ def read_rail_spectrum(path: str, bands: NDArray[np.float64]) -> NDArray[np.floa
     if missing:
         raise UserError(f"{path}: no level for the {missing[0]:g} Hz band")
     return np.array([table[float(b)] for b in bands])
+
+
+def read_roughness(path: str, what: str) -> RoughnessSpectrum:
+    """A roughness spectrum from a CSV ``wavelength_mm,level_db`` [dB re 1 um] (the EN 15610
+    one-third-octave form); ``what`` names it in messages (an option or a key)."""
+    from pathlib import Path
+
+    from trackdecay.noise.pass_by import RoughnessSpectrum
+
+    rows = ((line, [c.strip() for c in row]) for line, row in csv_rows(path))
+    first = next(rows, None)
+    header = ",".join(ROUGHNESS_HEADER)
+    if first is None or set(first[1]) != set(ROUGHNESS_HEADER):
+        got = "an empty file" if first is None else ",".join(first[1])
+        raise UserError(f"{what} {path}: expected the header {header}, got {got}")
+    col = {n: i for i, n in enumerate(first[1])}
+    lam, level = [], []
+    for line, row in rows:
+        if len(row) != 2:
+            raise UserError(f"{path}, line {line}: {len(row)} fields, the header has 2")
+        lam.append(csv_number(row[col["wavelength_mm"]], "wavelength_mm", line, path) / 1000)
+        level.append(csv_number(row[col["level_db"]], "level_db", line, path))
+    try:
+        return RoughnessSpectrum(np.array(lam), np.array(level), label=Path(path).name)
+    except ValueError as exc:
+        raise UserError(f"{what} {path}: {exc}") from None

@@ -8,20 +8,34 @@
 - :mod:`~trackdecay.noise.cnossos_tables` (data): the CNOSSOS-EU railway tables, Directive
   (EU) 2015/996 Annex II as amended by (EU) 2021/1226, cited table by table.
 - :mod:`~trackdecay.noise.pass_by` (layer 2): :func:`pass_by_change` and its result
-  :class:`NoiseChange`.
+  :class:`NoiseChange`; :class:`PassBySettings` (vehicle, track, roughness) and the
+  rolling noise they give without treatment, :class:`RollingNoise`, computed once for many
+  treatments (damper design).
 - :mod:`~trackdecay.noise.plot` (layer 3): the component and change figures
   (``NoiseChange.plot()``).
 """
 
 from __future__ import annotations
 
-from trackdecay.noise.pass_by import NoiseChange, RoughnessSpectrum, pass_by_change
+from trackdecay.noise.pass_by import (
+    NoiseChange,
+    PassBySettings,
+    RollingNoise,
+    RoughnessSpectrum,
+    TreatmentWeights,
+    pass_by_change,
+    rolling_noise,
+)
 from trackdecay.noise.rail import a_weighted_change, level_change
 
 __all__ = [
     "NoiseChange",
+    "PassBySettings",
+    "RollingNoise",
     "RoughnessSpectrum",
+    "TreatmentWeights",
     "a_weighted_change",
     "level_change",
     "pass_by_change",
+    "rolling_noise",
 ]

@@ -317,3 +317,64 @@ def a_weighted_change(level: ArrayLike, change: ArrayLike, band_centre: ArrayLik
     float
     """
     return rail_noise.a_weighted_change(change, band_centre, rail_vibration_level=level)
+
+
+def a_weighted_energy(
+    level: ArrayLike, band_centre: ArrayLike, reference: float
+) -> NDArray[np.float64]:
+    """A-weighted band energies ``10^((L_b + A(f_b) - reference) / 10)`` [relative to
+    ``reference``, dB(A)]; ``-inf`` levels give 0.
+
+    Parameters
+    ----------
+    level : array_like, shape (n_band,)
+        Band levels [dB], finite or ``-inf``.
+    band_centre : array_like, shape (n_band,)
+        Exact mid-band frequencies [Hz].
+    reference : float
+        The level [dB(A)] that maps to 1 (e.g. the largest A-weighted band level: no overflow).
+
+    Returns
+    -------
+    ndarray of float, shape (n_band,)
+    """
+    lv = _array("level", level)
+    fc = _array("band_centre", band_centre)
+    if lv.shape != fc.shape:
+        raise ValueError(
+            f"level and band_centre must have the same shape, got {lv.shape} and {fc.shape}"
+        )
+    if not np.isfinite(reference):
+        raise ValueError(f"reference must be a finite level [dB], got {reference!r}")
+    return np.asarray(10.0 ** ((lv + a_weighting(fc) - reference) / 10), dtype=np.float64)
+
+
+def scaled_sum_change(weight: ArrayLike, ratio: ArrayLike, rest: float) -> float:
+    """Change [dB] of an energy sum when the parts ``w_b`` scale by ``rho_b`` and ``rest``
+    stays: ``10 lg((rest + sum w_b rho_b) / (rest + sum w_b))``.
+
+    The A-weighted single numbers of :func:`a_weighted_change` for a treatment that scales
+    the rail's energy in some bands by ``rho_b = TDR_without / TDR_with``
+    (:func:`trackdecay.noise.rail.level_change`): ``rest`` is the A-weighted energy the
+    treatment leaves unchanged (the wheel, the sleepers, the untreated bands). With
+    ``rest = 0`` it is the change of the ``w``-weighted sum alone.
+
+    Parameters
+    ----------
+    weight : array_like, shape (n_band,)
+        Energies ``w_b`` >= 0 [relative], not all 0.
+    ratio : array_like, shape (n_band,)
+        Factors ``rho_b`` > 0.
+    rest : float
+        Unchanged energy >= 0 [same reference].
+
+    Returns
+    -------
+    float
+    """
+    w = np.asarray(weight, dtype=np.float64)
+    rho = np.asarray(ratio, dtype=np.float64)
+    before = rest + float(np.sum(w))
+    if not (rest >= 0 and before > 0):
+        raise ValueError(f"the energies must be >= 0 and not all 0, got rest = {rest!r}")
+    return float(10.0 * np.log10((rest + float(np.dot(w, rho))) / before))
