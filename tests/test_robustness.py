@@ -857,3 +857,17 @@ def test_parser_builds_without_heavy_imports() -> None:
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[] []"
+
+
+# ============================================================================================
+# Issue 11 item 3: a position far from the origin is refused by the command line
+
+
+@pytest.mark.parametrize("position", ["1e17", "-2e6", "1e308"])
+def test_far_position_is_refused_before_computing(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, position: str
+) -> None:
+    out = tmp_path / "t.csv"
+    message = user_error(capsys, ["tdr", f"--position={position}", "-o", str(out)], "--position")
+    assert "1e+06 m" in message
+    assert not out.exists()

@@ -18,7 +18,7 @@ from trackdecay.errors import UserError
 from trackdecay.io.datasets import FORMATS
 from trackdecay.model import Track
 from trackdecay.presets import reference_track
-from trackdecay.response import NAMED_POSITIONS, SolverInfo, WaveField
+from trackdecay.response import NAMED_POSITIONS, POSITION_LIMIT, SolverInfo, WaveField
 
 if TYPE_CHECKING:
     from trackdecay import config as config_module
@@ -295,6 +295,11 @@ def position_arg(text: str) -> str | float:
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(
             f"expected midspan, above_sleeper or a distance from a support in m, got {text!r}"
+        )
+    if abs(value) > POSITION_LIMIT:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} m is too far from the origin: a distance within +-{POSITION_LIMIT:g} m "
+            "of a support (the track is periodic: give the position within one period)"
         )
     return value
 
