@@ -42,6 +42,7 @@ from trackdecay.plotting import (
     decay_rate_axis,
     frequency_axis,
     log_axis_labels,
+    nice_ticks,
     phase_deg,
     receptance_axis,
     receptance_magnitude,
@@ -981,19 +982,24 @@ def _support_stiffness(
     _require(ds, ["support_stiffness"])
     da = ds["support_stiffness"]
     frequency = ds["frequency"].values
-    fig, axes = _grid(2, 2, height=3.3)
-    for k, (label, curves) in enumerate(_distinct_supports(da)):
+    supports = _distinct_supports(da)
+    labels_ = [label for label, _ in supports]
+    ncols = 1 if max(map(len, labels_)) > 60 else 2 if max(map(len, labels_)) > 30 else 3
+    shared = labels_ != ["every scenario"]
+    rows = _legend_rows(len(labels_), ncols) if shared else 0
+    fig, axes = _grid(2, 2, height=3.3, legend_rows=rows)
+    for k, (label, curves) in enumerate(supports):
         colour = COLOURS[k % len(COLOURS)]
         dash = LINESTYLES[(k // len(COLOURS)) % len(LINESTYLES)]
         pad = curves.sel(support_part="pad").values
         seat = curves.sel(support_part="sleeper_on_ballast").values
         total = curves.sel(support_part="support").values
-        axes[0, 0].loglog(frequency, np.abs(pad) / 1e6, color=colour, ls=dash, label=label)
-        axes[1, 0].semilogx(frequency, pad.imag / pad.real, color=colour, ls=dash, label=label)
-        axes[0, 1].loglog(frequency, np.abs(total) / 1e6, color=colour, ls=dash, label=label)
-        axes[0, 1].loglog(frequency, np.abs(seat) / 1e6, color=colour, ls=":", lw=1.0)
-        axes[1, 1].semilogx(frequency, np.degrees(np.angle(total)), color=colour, ls=dash)
-        axes[1, 1].semilogx(frequency, np.degrees(np.angle(seat)), color=colour, ls=":", lw=1.0)
+        axes[0, 0].plot(frequency, np.abs(pad) / 1e6, color=colour, ls=dash, label=label)
+        axes[1, 0].plot(frequency, pad.imag / pad.real, color=colour, ls=dash, label=label)
+        axes[0, 1].plot(frequency, np.abs(total) / 1e6, color=colour, ls=dash, label=label)
+        axes[0, 1].plot(frequency, np.abs(seat) / 1e6, color=colour, ls=":", lw=1.0)
+        axes[1, 1].plot(frequency, np.degrees(np.angle(total)), color=colour, ls=dash)
+        axes[1, 1].plot(frequency, np.degrees(np.angle(seat)), color=colour, ls=":", lw=1.0)
     titles = (
         ((0, 0), "rail pad: |k_p|", "|K| [MN/m]"),
         ((1, 0), "rail pad: loss factor", "η = Im K / Re K [-]"),
@@ -1003,22 +1009,25 @@ def _support_stiffness(
     for n, ((i, j), title, ylabel) in enumerate(titles):
         ax = axes[i, j]
         _panel_title(ax, n, title)
-        ax.set_xlabel("Frequency [Hz]")
+        frequency_axis(ax, float(frequency[0]), float(frequency[-1]), log=style.log_frequency)
         ax.set_ylabel(ylabel)
         ax.grid(True, which="major", alpha=0.35)
-        ax.set_xlim(frequency[0], frequency[-1])
-    from matplotlib.ticker import FuncFormatter
+    from matplotlib.ticker import FuncFormatter, NullFormatter
 
-    for ax in axes[0]:  # plain numbers on the log stiffness axes
+    for ax in axes[0]:  # stiffness magnitudes on a log axis, 1-2-5 ticks as plain numbers
+        ax.set_yscale("log")
+        low, high = ax.get_ylim()
+        ax.set_yticks(nice_ticks(low, high))
+        ax.set_ylim(low, high)
         ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-        ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
+        ax.yaxis.set_minor_formatter(NullFormatter())
     axes[1, 0].set_ylim(bottom=0)
     axes[1, 1].set_ylim(-5, 185)
     axes[1, 1].set_yticks([0, 45, 90, 135, 180])
-    handles, labels = axes[0, 0].get_legend_handles_labels()
-    if labels != ["every scenario"]:
-        ncols = 1 if max(map(len, labels)) > 60 else 2 if max(map(len, labels)) > 30 else 3
-        fig.legend(handles, labels, loc="outside lower center", ncols=ncols, fontsize="small")
+    if shared:
+        handles, labels = axes[0, 0].get_legend_handles_labels()
+        _legend_below(fig, handles, labels, ncols)
+    _title(fig, "Dynamic stiffness of the supports")
     frame = _tidy(da.real, "real_n_per_m")
     values = da.values.ravel()
     frame["imag_n_per_m"] = values.imag
