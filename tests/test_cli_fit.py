@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 import json
+import re
+from html.parser import HTMLParser
 from pathlib import Path
 
 import numpy as np
@@ -132,6 +134,151 @@ def test_summary_json_and_the_fitted_study_file(fitted: Path) -> None:
     assert track.rail.second_moment == pytest.approx(3038.3e-8)
 
 
+# ------------------------------------------------------------------------------ report page
+
+#: Elements without an end tag in HTML.
+VOID = {"meta", "img", "br", "hr", "input", "link", "source", "wbr"}
+
+
+class PageChecker(HTMLParser):
+    """Tag balance, ids, image sources and links of an HTML page."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.stack: list[str] = []
+        self.problems: list[str] = []
+        self.images: list[str] = []
+        self.links: list[str] = []
+        self.ids: set[str] = set()
+        self.text: list[str] = []
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        found = dict(attrs)
+        if found.get("id"):
+            self.ids.add(str(found["id"]))
+        if tag == "img":
+            self.images.append(str(found.get("src")))
+        if tag == "a" and found.get("href"):
+            self.links.append(str(found["href"]))
+        if tag not in VOID:
+            self.stack.append(tag)
+
+    def handle_endtag(self, tag: str) -> None:
+        if not self.stack or self.stack[-1] != tag:
+            self.problems.append(f"</{tag}> closes {self.stack[-1:] or 'nothing'}")
+        else:
+            self.stack.pop()
+
+    def handle_data(self, data: str) -> None:
+        self.text.append(data)
+
+
+def check_page(folder: Path) -> PageChecker:
+    """Parse ``folder/index.html``: balanced tags, every image, link and anchor resolves."""
+    checker = PageChecker()
+    checker.feed((folder / "index.html").read_text("utf-8"))
+    checker.close()
+    assert checker.problems == []
+    assert checker.stack == []
+    assert checker.images, "the page embeds no image"
+    for src in checker.images:
+        assert (folder / src).is_file(), src
+    for href in checker.links:
+        if href.startswith("#"):
+            assert href[1:] in checker.ids, href
+        else:
+            assert (folder / href).is_file(), href
+    return checker
+
+
+def test_the_report_page_shows_the_fit(fitted: Path) -> None:
+    """index.html and index.md: every fitted parameter with its value (in the unit shown),
+    the rms of summary.json, the figure that is in the folder, the residual bands."""
+    from trackdecay.calibration.result import DISPLAY_UNITS
+
+    checker = check_page(fitted)
+    text = " ".join(" ".join(checker.text).split())
+    markdown = (fitted / "index.md").read_text("utf-8")
+    assert "fit.png" in checker.images
+    for image in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", markdown):
+        assert (fitted / image).is_file()
+    for row in rows(fitted / "parameters.csv"):
+        factor = DISPLAY_UNITS.get(row["unit"], (row["unit"], 1.0))[1]
+        value = f"{float(row['value']) * factor:.5g}"
+        for page in (text, markdown):
+            assert row["name"] in page
+            assert value in page, (row["name"], value)
+    summary = json.loads((fitted / "summary.json").read_text())
+    for page in (text, markdown):
+        shown = re.search(r"rms residual (\d+\.\d+) dB \(start", page)
+        assert shown is not None
+        assert float(shown.group(1)) == pytest.approx(summary["rms_db"], abs=5e-4)
+    # the heading names the track file, the measurements and the number of parameters
+    assert markdown.startswith("# Fit of track.toml\n")
+    assert "1 measurement (`measured`)" in markdown
+    assert "4 fitted parameters" in markdown
+    for r in rows(fitted / "residuals.csv"):
+        assert f"| {float(r['band_hz']):g} |" in markdown
+    assert "trackdecay fit" in markdown  # how to reproduce, with the seed
+    assert "--seed 3" in markdown
+    assert "Warnings" in text
+    assert "inner and the final settings are the same" in text
+
+
+def test_an_under_determined_fit_warns_on_its_page(tmp_path: Path) -> None:
+    """Above 1 kHz the ballast hardly shows: the page's warnings say so and name it."""
+    import dataclasses
+
+    from tests.calibration_cases import BANDS, START, measured_decay
+    from trackdecay.calibration import FitSettings, fit, outputs
+
+    settings = dataclasses.replace(FitSettings.quick(), global_search="none")
+    data = measured_decay(TRUTH, settings.final, bands=BANDS[BANDS >= 1000])
+    result = fit(START, data, settings=settings)
+    assert not result.identifiable
+    out = tmp_path / "out"
+    names = outputs.write_outputs(result, str(out), title="case")
+    assert {"index.html", "index.md"} <= set(names)
+    check_page(out)
+    markdown = (out / "index.md").read_text("utf-8")
+    warnings = markdown.split("## Warnings")[1].split("\n## ")[0]
+    assert "Under-determined" in warnings
+    assert "ballast.loss_factor" in warnings
+    assert "| NO |" in markdown  # the identifiable column of the parameters table
+
+
+def test_no_report_and_a_failing_page_write_nothing_of_it(
+    measured: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """--no-report skips the page; a page that fails leaves no file of the fit at all."""
+    from trackdecay.calibration import page
+
+    study = tmp_path / "track.toml"
+    study.write_text(
+        START_TRACK
+        + '[fit]\nfree = ["pad.stiffness"]\n[fit.settings]\nglobal_search = "none"\n'
+        + "lines_per_band = 4\npoints_per_band = 8\n",
+        encoding="utf-8",
+    )
+    args = ["fit", str(study), "--tdr", str(measured), "--no-progress", "-o"]
+    assert main([*args, str(tmp_path / "bare"), "--no-report"]) == 0
+    names = {p.name for p in (tmp_path / "bare").iterdir()}
+    assert {"fit.toml", "summary.json", "fit.png"} <= names
+    assert not names & {"index.html", "index.md"}
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("page failed")
+
+    monkeypatch.setattr(page, "compose", broken)
+    capsys.readouterr()
+    assert main([*args, str(tmp_path / "out")]) == 1
+    assert "page failed" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bare", "track.toml"]
+
+
 DAMPED_TRACK = TRUTH_TOML.replace('"500 MN/m"', '"400 MN/m"').replace(
     'bay = "600 mm"',
     'bay = "600 mm"\ndamper = { stages = [ '
@@ -206,6 +353,11 @@ damper = "none"
     assert [r["band_hz"] for r in tdr_rows[:2]] == ["160", "250"]  # fit.band_range
     assert len(tdr_rows) == 2 * 8  # 160-4000 Hz of the 9 bands
     assert abs(float(frf_rows[10]["residual_db"])) < 0.1
+    check_page(out)  # the page: one column per measurement's track, both study files named
+    markdown = (out / "index.md").read_text("utf-8")
+    assert "| quantity | bare | damped |" in markdown
+    assert "`fit-bare.toml`, `fit-damped.toml`" in markdown
+    assert "receptance_residuals.csv" in markdown
 
 
 # ------------------------------------------------------------------------------ bad input

@@ -9,7 +9,8 @@ Modules: :mod:`.parameters` (names -> the frozen track tree), :mod:`.data` (meas
 :mod:`.uncertainty` (covariance and identifiability), :mod:`.problem` (variables, checks),
 :mod:`.settings` and :mod:`.driver` (the search),
 :mod:`.result` (:class:`FitResult`), :mod:`.plotting` (figure), :mod:`.measured` (the
-measured CSV files), :mod:`.fitfile` (the ``[fit]`` table), :mod:`.outputs` (the output folder).
+measured CSV files), :mod:`.fitfile` (the ``[fit]`` table), :mod:`.outputs` (the output folder),
+:mod:`.page` (its report page).
 """
 
 from __future__ import annotations

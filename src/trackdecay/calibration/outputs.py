@@ -1,4 +1,5 @@
-"""The output folder of a fit (layer 3): the fitted study file, CSV tables, JSON, figure.
+"""The output folder of a fit (layer 3): the fitted study file, CSV tables, JSON, figure,
+report page.
 
 Written whole or not at all: into a temporary folder beside the target, renamed into place.
 """
@@ -303,9 +304,31 @@ def check_output_dir(out: str, force: bool) -> Path:
 
 
 def write_outputs(
-    result: FitResult, out: str, force: bool = False, figure: bool = True
+    result: FitResult,
+    out: str,
+    force: bool = False,
+    figure: bool = True,
+    *,
+    report: bool = True,
+    title: str | None = None,
+    command: str | None = None,
 ) -> list[str]:
     """Write the output folder whole or not at all (a temporary folder renamed into place).
+
+    Parameters
+    ----------
+    result : FitResult
+    out : str
+        The folder.
+    force : bool
+        Replace a non-empty folder.
+    figure : bool
+        Draw ``fit.png`` and ``fit.svg``.
+    report : bool
+        Write the report page ``index.html`` / ``index.md``
+        (:mod:`trackdecay.calibration.page`).
+    title, command : str, optional
+        What was fitted (the track file's name) and the command line, for the page.
 
     Returns
     -------
@@ -334,6 +357,16 @@ def write_outputs(
                     names.append(f"fit.{suffix}")
             finally:
                 plt.close(fig)
+        if report:
+            from trackdecay.calibration import page
+
+            figures = [n for n in names if n.startswith("fit.") and n != "fit.toml"]
+            for name, text in page.page_files(
+                result, texts, figures, title=title, command=command
+            ).items():
+                (tmp / name).write_text(text, encoding="utf-8")
+                publish(tmp / name)
+                names.append(name)
         old = None
         if target.exists():
             old = Path(

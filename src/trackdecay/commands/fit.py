@@ -30,6 +30,8 @@ uses the reference study's TDR. Writes into DIR:
     receptance_residuals.csv  per frequency line, levels in dB re 1 m/N
     summary.json              rms_db, evaluations, seconds, message, flags, notes, ...
     fit.png, fit.svg          measured against fitted, residuals below
+    index.html, index.md      the report page: parameters, correlations, warnings, figure,
+                              residuals, settings, how to reproduce (--no-report skips it)
 
 Bad input (unknown parameter, bounds that exclude the start, empty or malformed CSV, NaN,
 fewer bands than free parameters, unknown quantity) exits with status 2 and one line,
@@ -40,6 +42,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import shlex
 import sys
 from pathlib import Path
 
@@ -115,6 +118,9 @@ def register(parser: argparse.ArgumentParser) -> None:
     out.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
     out.add_argument("--force", action="store_true", help="replace DIR if it is not empty")
     out.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    out.add_argument(
+        "--no-report", action="store_true", help="skip the report page (index.html, index.md)"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -167,7 +173,14 @@ def run(args: argparse.Namespace) -> int:
     seed = options.seed if args.seed is None else args.seed
     result = solve(problem, settings, seed, progress=not args.no_progress)
     try:
-        names = outputs.write_outputs(result, args.output, force=args.force)
+        names = outputs.write_outputs(
+            result,
+            args.output,
+            force=args.force,
+            report=not args.no_report,
+            title=Path(args.track).name,
+            command=command_line(args, seed),
+        )
     except OSError as exc:
         raise UserError(f"cannot write {args.output!r}: {exc.strerror or exc}") from exc
     print(result.summary())
@@ -177,3 +190,31 @@ def run(args: argparse.Namespace) -> int:
         file=sys.stdout,
     )
     return 0
+
+
+def command_line(args: argparse.Namespace, seed: int) -> str:
+    """The command line of this fit, with the seed it used (for the report page)."""
+    words = ["trackdecay", NAME, args.track]
+    for path in args.tdr:
+        words += ["--tdr", path]
+    for path in args.receptance:
+        words += ["--receptance", path]
+    for flag, value in (
+        ("--quantity", args.quantity),
+        ("--position", args.position),
+        ("--free", args.free),
+        ("--model", args.model),
+    ):
+        if value is not None:
+            words += [flag, f"{value}"]
+    words += [
+        flag
+        for flag, on in (
+            ("--phase", args.phase),
+            ("--include-unsuitable", args.include_unsuitable),
+            ("--quick", args.quick),
+        )
+        if on
+    ]
+    words += ["--seed", str(seed), "-o", args.output]
+    return shlex.join(words)

@@ -24,10 +24,7 @@ import shutil
 import tempfile
 import warnings
 from collections.abc import Callable, Sequence
-from html import escape
-from importlib.resources import files
 from pathlib import Path
-from string import Template
 from typing import Any
 
 import xarray as xr
@@ -36,6 +33,7 @@ from trackdecay.errors import UserError
 from trackdecay.io import publish, save_dataset
 from trackdecay.progress import Progress, ProgressBar
 from trackdecay.report import tables
+from trackdecay.report.markup import html_page
 from trackdecay.report.page import Block, Note, compose
 
 __all__ = ["check_output_dir", "write_report"]
@@ -113,10 +111,7 @@ def write_report(
 
         markdown, body = compose(ds, table_blocks, figure_entries, notes or ())
         (tmp / "index.md").write_text(markdown, encoding="utf-8")
-        template = Template(files("trackdecay.report").joinpath("template.html").read_text("utf-8"))
-        page = template.substitute(
-            title=escape(ds.attrs.get("title", "Track decay study")), body=body
-        )
+        page = html_page(ds.attrs.get("title", "Track decay study"), body)
         (tmp / "index.html").write_text(page, encoding="utf-8")
         written += [Path("index.md"), Path("index.html")]
 

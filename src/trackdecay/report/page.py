@@ -18,6 +18,7 @@ import pandas as pd  # type: ignore[import-untyped]
 import xarray as xr
 
 from trackdecay.report import tables
+from trackdecay.report.markup import html_text as _html_text
 
 __all__ = ["Block", "Note", "compose", "parameter_tables", "track_quantities"]
 
@@ -27,12 +28,6 @@ Note = tuple[str, str]
 Block = tuple[str, str, pd.DataFrame, int]
 #: Markdown and HTML of one section.
 Section = tuple[str, str]
-
-
-def _html_text(text: str) -> str:
-    """Minimal Markdown (inline code only) to HTML."""
-    parts = escape(text).split("`")
-    return "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts))
 
 
 def _g(value: float, scale: float = 1.0, unit: str = "") -> str:
