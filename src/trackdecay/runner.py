@@ -76,8 +76,9 @@ MANIFEST = "trackdecay-run.json"
 CACHE = "cache"
 #: Suffix of a cache file.
 CACHE_SUFFIX = SUFFIX
-#: Version of the cache layout; part of every key.
-CACHE_LAYOUT = 2
+#: Version of the cache layout; part of every key (2: .npz files; 3: damped extrema of the
+#: damped track).
+CACHE_LAYOUT = 3
 #: The Zarr store of a Monte Carlo study's realisations.
 SAMPLES = "samples.zarr"
 #: Variables of every realisation: in results.nc and samples.zarr, not in the CSV tables.
