@@ -32,10 +32,7 @@ import threading
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from html import escape
-from importlib.resources import files
 from pathlib import Path
-from string import Template
 from typing import Any
 
 import xarray as xr
@@ -45,6 +42,7 @@ from trackdecay.io import publish, save_dataset
 from trackdecay.progress import Progress, ProgressBar
 from trackdecay.report import tables
 from trackdecay.report.draw import DEFAULT_STYLE, PlotStyle
+from trackdecay.report.markup import html_page
 from trackdecay.report.page import Block, FigureEntry, Note, compose
 from trackdecay.report.tables import DEFAULT_THRESHOLD, RaiseThreshold
 
@@ -158,10 +156,7 @@ def write_report(
 
         markdown, body = compose(ds, table_blocks, figure_entries, notes or ())
         (tmp / "index.md").write_text(markdown, encoding="utf-8")
-        template = Template(files("trackdecay.report").joinpath("template.html").read_text("utf-8"))
-        page = template.substitute(
-            title=escape(ds.attrs.get("title", "Track decay study")), body=body
-        )
+        page = html_page(ds.attrs.get("title", "Track decay study"), body)
         (tmp / "index.html").write_text(page, encoding="utf-8")
         written += [Path("index.md"), Path("index.html")]
 
