@@ -113,7 +113,7 @@ class Evaluated:
         A-weighted change from the estimate instead of the full model [dB].
     pass_by_total : ndarray of float, shape (n_track,)
         A-weighted change of the TOTAL pass-by rolling noise per track [dB] (CNOSSOS-EU
-        track + vehicle, :attr:`DesignResult.pass_by`; mean over the force positions),
+        track + vehicle, ``DesignResult.pass_by``; mean over the force positions),
         whatever the objective: ``a_weighted_total_change_db`` of ``trackdecay noise``.
     pass_by_rail : ndarray of float, shape (n_track,)
         A-weighted change of the rail-radiated sound alone, weighted by the CNOSSOS-EU track
@@ -262,7 +262,7 @@ class DesignResult:
         a_weighted_rail_change_db, reference_objective, reference_a_weighted_change_db,
         reference_a_weighted_total_change_db, reference_a_weighted_rail_change_db, feasible,
         search_objective, evaluations, seconds`` (``objective`` is the
-        :attr:`objective` named in the first column, in its unit; the A-weighted changes are
+        ``objective`` named in the first column, in its unit; the A-weighted changes are
         the mean over the tracks: ``a_weighted_change_db`` the rail-noise change of the
         ``a_weighted`` objective, ``a_weighted_total_change_db`` the total pass-by change and
         ``a_weighted_rail_change_db`` the rail-only change as ``trackdecay noise`` reports

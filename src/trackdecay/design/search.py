@@ -489,7 +489,7 @@ def design_damper(
         of :func:`trackdecay.pass_by_change`; default its defaults: 130 km/h, M/M, 920 mm
         wheels, rail roughness M, disc-braked wheels). The ``pass_by`` objective optimises
         the A-weighted total change; whatever the objective, each design reports it beside
-        the rail-only change (:attr:`Evaluated.pass_by_total`, ``pass_by_rail``). A
+        the rail-only change (``Evaluated.pass_by_total``, ``pass_by_rail``). A
         per-band ``rail_share`` has one value per design band.
 
     Returns

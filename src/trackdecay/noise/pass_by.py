@@ -788,7 +788,7 @@ class TreatmentWeights:
 
     def changes(self, tdr_without: ArrayLike, tdr_with: ArrayLike) -> tuple[float, float]:
         """(A-weighted total pass-by change, A-weighted rail-only change) [dB] of decay rates
-        over :attr:`band`, each shape (n_band,) [dB/m], > 0."""
+        over ``band``, each shape (n_band,) [dB/m], > 0."""
         ratio = 10.0 ** (rail_noise.level_change(tdr_without, tdr_with) / 10)
         if ratio.shape != self.rail_weight.shape:
             raise ValueError(
