@@ -174,4 +174,5 @@ _EXPORTS = {
     "virtual_measurement": "trackdecay.en15461",
 }
 
-__getattr__, __dir__ = _lazy.attach(__name__, _EXPORTS, __all__)
+if not TYPE_CHECKING:  # type checkers see the imports above
+    __getattr__, __dir__ = _lazy.attach(__name__, _EXPORTS, __all__)

@@ -16,20 +16,25 @@ The hysteretic ``RailPad``, ``Sleeper``, ``Ballast`` and ``Rail`` are in
 
 from __future__ import annotations
 
-from trackdecay.components.elements import FractionalZener, StiffnessTable, Viscous
-from trackdecay.components.flexible_sleepers import (
-    BeamSleeper,
-    SleeperReceptance,
-    SleeperSegment,
-)
-from trackdecay.components.library import (
-    PAD_CLASSES,
-    SLEEPERS,
-    classify_pad,
-    pad_class,
-    sleeper,
-)
-from trackdecay.components.rails import RAILS, rail
+from typing import TYPE_CHECKING
+
+from trackdecay import _lazy
+
+if TYPE_CHECKING:
+    from trackdecay.components.elements import FractionalZener, StiffnessTable, Viscous
+    from trackdecay.components.flexible_sleepers import (
+        BeamSleeper,
+        SleeperReceptance,
+        SleeperSegment,
+    )
+    from trackdecay.components.library import (
+        PAD_CLASSES,
+        SLEEPERS,
+        classify_pad,
+        pad_class,
+        sleeper,
+    )
+    from trackdecay.components.rails import RAILS, rail
 
 __all__ = [
     "PAD_CLASSES",
@@ -46,3 +51,23 @@ __all__ = [
     "rail",
     "sleeper",
 ]
+
+#: Exported name -> the module that defines it, imported on first use (:mod:`trackdecay._lazy`).
+_EXPORTS = {
+    "PAD_CLASSES": "trackdecay.components.library",
+    "RAILS": "trackdecay.components.rails",
+    "SLEEPERS": "trackdecay.components.library",
+    "BeamSleeper": "trackdecay.components.flexible_sleepers",
+    "FractionalZener": "trackdecay.components.elements",
+    "SleeperReceptance": "trackdecay.components.flexible_sleepers",
+    "SleeperSegment": "trackdecay.components.flexible_sleepers",
+    "StiffnessTable": "trackdecay.components.elements",
+    "Viscous": "trackdecay.components.elements",
+    "classify_pad": "trackdecay.components.library",
+    "pad_class": "trackdecay.components.library",
+    "rail": "trackdecay.components.rails",
+    "sleeper": "trackdecay.components.library",
+}
+
+if not TYPE_CHECKING:  # type checkers see the imports above
+    __getattr__, __dir__ = _lazy.attach(__name__, _EXPORTS, __all__)

@@ -44,61 +44,66 @@ One module per part of a file:
 
 from __future__ import annotations
 
-from trackdecay.config.components import (
-    BALLAST_PRESETS,
-    ELEMENT_MODELS,
-    FIELD_KINDS,
-    PAD_PRESETS,
-    RAIL_PRESETS,
-    SLEEPER_MODELS,
-    SLEEPER_PRESETS,
-)
-from trackdecay.config.example import EXAMPLE, EXAMPLES, example_config
-from trackdecay.config.grid import MAX_SCENARIOS, Axis, Scenario, dataset_dims
-from trackdecay.config.quantities import (
-    AREA,
-    DENSITY,
-    FREQUENCY,
-    LENGTH,
-    LOSS,
-    MASS,
-    MODULUS,
-    SECOND_MOMENT,
-    SHEAR_COEFFICIENT,
-    STIFFNESS,
-    Kind,
-    parse_quantity,
-)
-from trackdecay.config.settings import (
-    FILE_OUTPUTS,
-    METHODS,
-    STUDY_KEYS,
-    parse_study,
-    study_defaults,
-    study_to_table,
-)
-from trackdecay.config.study_file import (
-    Study,
-    dumps,
-    load,
-    load_track,
-    loads,
-    parse,
-    study_to_config,
-)
-from trackdecay.config.tracks import (
-    BAY_PRESETS,
-    DAMPER_PRESETS,
-    MAX_BAY,
-    MIN_BAY,
-    MIN_DAMPER_CLEARANCE,
-    NO_DAMPER,
-    TRACK_DEFAULTS,
-    TRACK_KEYS,
-    build_track,
-    resolve_track,
-    track_to_config,
-)
+from typing import TYPE_CHECKING
+
+from trackdecay import _lazy
+
+if TYPE_CHECKING:
+    from trackdecay.config.components import (
+        BALLAST_PRESETS,
+        ELEMENT_MODELS,
+        FIELD_KINDS,
+        PAD_PRESETS,
+        RAIL_PRESETS,
+        SLEEPER_MODELS,
+        SLEEPER_PRESETS,
+    )
+    from trackdecay.config.example import EXAMPLE, EXAMPLES, example_config
+    from trackdecay.config.grid import MAX_SCENARIOS, Axis, Scenario, dataset_dims
+    from trackdecay.config.quantities import (
+        AREA,
+        DENSITY,
+        FREQUENCY,
+        LENGTH,
+        LOSS,
+        MASS,
+        MODULUS,
+        SECOND_MOMENT,
+        SHEAR_COEFFICIENT,
+        STIFFNESS,
+        Kind,
+        parse_quantity,
+    )
+    from trackdecay.config.settings import (
+        FILE_OUTPUTS,
+        METHODS,
+        STUDY_KEYS,
+        parse_study,
+        study_defaults,
+        study_to_table,
+    )
+    from trackdecay.config.study_file import (
+        Study,
+        dumps,
+        load,
+        load_track,
+        loads,
+        parse,
+        study_to_config,
+    )
+    from trackdecay.config.tracks import (
+        BAY_PRESETS,
+        DAMPER_PRESETS,
+        MAX_BAY,
+        MIN_BAY,
+        MIN_DAMPER_CLEARANCE,
+        NO_DAMPER,
+        TRACK_DEFAULTS,
+        TRACK_KEYS,
+        build_track,
+        resolve_track,
+        track_to_config,
+    )
 
 __all__ = [
     "AREA",
@@ -152,3 +157,60 @@ __all__ = [
     "study_to_table",
     "track_to_config",
 ]
+
+#: Exported name -> the module that defines it, imported on first use (:mod:`trackdecay._lazy`).
+_EXPORTS = {
+    "AREA": "trackdecay.config.quantities",
+    "BALLAST_PRESETS": "trackdecay.config.components",
+    "BAY_PRESETS": "trackdecay.config.tracks",
+    "DAMPER_PRESETS": "trackdecay.config.tracks",
+    "DENSITY": "trackdecay.config.quantities",
+    "ELEMENT_MODELS": "trackdecay.config.components",
+    "EXAMPLE": "trackdecay.config.example",
+    "EXAMPLES": "trackdecay.config.example",
+    "FIELD_KINDS": "trackdecay.config.components",
+    "FILE_OUTPUTS": "trackdecay.config.settings",
+    "FREQUENCY": "trackdecay.config.quantities",
+    "LENGTH": "trackdecay.config.quantities",
+    "LOSS": "trackdecay.config.quantities",
+    "MASS": "trackdecay.config.quantities",
+    "MAX_BAY": "trackdecay.config.tracks",
+    "MAX_SCENARIOS": "trackdecay.config.grid",
+    "METHODS": "trackdecay.config.settings",
+    "MIN_BAY": "trackdecay.config.tracks",
+    "MIN_DAMPER_CLEARANCE": "trackdecay.config.tracks",
+    "MODULUS": "trackdecay.config.quantities",
+    "NO_DAMPER": "trackdecay.config.tracks",
+    "PAD_PRESETS": "trackdecay.config.components",
+    "RAIL_PRESETS": "trackdecay.config.components",
+    "SECOND_MOMENT": "trackdecay.config.quantities",
+    "SHEAR_COEFFICIENT": "trackdecay.config.quantities",
+    "SLEEPER_MODELS": "trackdecay.config.components",
+    "SLEEPER_PRESETS": "trackdecay.config.components",
+    "STIFFNESS": "trackdecay.config.quantities",
+    "STUDY_KEYS": "trackdecay.config.settings",
+    "TRACK_DEFAULTS": "trackdecay.config.tracks",
+    "TRACK_KEYS": "trackdecay.config.tracks",
+    "Axis": "trackdecay.config.grid",
+    "Kind": "trackdecay.config.quantities",
+    "Scenario": "trackdecay.config.grid",
+    "Study": "trackdecay.config.study_file",
+    "build_track": "trackdecay.config.tracks",
+    "dataset_dims": "trackdecay.config.grid",
+    "dumps": "trackdecay.config.study_file",
+    "example_config": "trackdecay.config.example",
+    "load": "trackdecay.config.study_file",
+    "load_track": "trackdecay.config.study_file",
+    "loads": "trackdecay.config.study_file",
+    "parse": "trackdecay.config.study_file",
+    "parse_quantity": "trackdecay.config.quantities",
+    "parse_study": "trackdecay.config.settings",
+    "resolve_track": "trackdecay.config.tracks",
+    "study_defaults": "trackdecay.config.settings",
+    "study_to_config": "trackdecay.config.study_file",
+    "study_to_table": "trackdecay.config.settings",
+    "track_to_config": "trackdecay.config.tracks",
+}
+
+if not TYPE_CHECKING:  # type checkers see the imports above
+    __getattr__, __dir__ = _lazy.attach(__name__, _EXPORTS, __all__)

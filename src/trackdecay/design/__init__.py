@@ -15,19 +15,24 @@ Modules: :mod:`~trackdecay.design.optimiser` (seeded global search and local pol
 
 from __future__ import annotations
 
-from trackdecay.design.objectives import AGGREGATES, OBJECTIVES, Case, Objective
-from trackdecay.design.optimiser import Optimum, minimise
-from trackdecay.design.result import (
-    Design,
-    DesignResult,
-    Evaluated,
-    SearchSettings,
-    Sensitivity,
-    TdrSettings,
-)
-from trackdecay.design.search import design_damper
-from trackdecay.design.space import LAYOUTS, DesignBounds, DesignSpace
-from trackdecay.design.stardamp import damper_decay_rate, stardamp_estimate
+from typing import TYPE_CHECKING
+
+from trackdecay import _lazy
+
+if TYPE_CHECKING:
+    from trackdecay.design.objectives import AGGREGATES, OBJECTIVES, Case, Objective
+    from trackdecay.design.optimiser import Optimum, minimise
+    from trackdecay.design.result import (
+        Design,
+        DesignResult,
+        Evaluated,
+        SearchSettings,
+        Sensitivity,
+        TdrSettings,
+    )
+    from trackdecay.design.search import design_damper
+    from trackdecay.design.space import LAYOUTS, DesignBounds, DesignSpace
+    from trackdecay.design.stardamp import damper_decay_rate, stardamp_estimate
 
 __all__ = [
     "AGGREGATES",
@@ -49,3 +54,28 @@ __all__ = [
     "minimise",
     "stardamp_estimate",
 ]
+
+#: Exported name -> the module that defines it, imported on first use (:mod:`trackdecay._lazy`).
+_EXPORTS = {
+    "AGGREGATES": "trackdecay.design.objectives",
+    "LAYOUTS": "trackdecay.design.space",
+    "OBJECTIVES": "trackdecay.design.objectives",
+    "Case": "trackdecay.design.objectives",
+    "Design": "trackdecay.design.result",
+    "DesignBounds": "trackdecay.design.space",
+    "DesignResult": "trackdecay.design.result",
+    "DesignSpace": "trackdecay.design.space",
+    "Evaluated": "trackdecay.design.result",
+    "Objective": "trackdecay.design.objectives",
+    "Optimum": "trackdecay.design.optimiser",
+    "SearchSettings": "trackdecay.design.result",
+    "Sensitivity": "trackdecay.design.result",
+    "TdrSettings": "trackdecay.design.result",
+    "damper_decay_rate": "trackdecay.design.stardamp",
+    "design_damper": "trackdecay.design.search",
+    "minimise": "trackdecay.design.optimiser",
+    "stardamp_estimate": "trackdecay.design.stardamp",
+}
+
+if not TYPE_CHECKING:  # type checkers see the imports above
+    __getattr__, __dir__ = _lazy.attach(__name__, _EXPORTS, __all__)

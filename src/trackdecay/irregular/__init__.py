@@ -19,25 +19,30 @@ spec/irregular.md).
 
 from __future__ import annotations
 
-from trackdecay.irregular.physics import AccuracyWarning
-from trackdecay.irregular.random_zone import (
-    DecaySettings,
-    MonteCarloResult,
-    RandomZone,
-    Scatter,
-    monte_carlo,
-    realisation_generator,
-)
-from trackdecay.irregular.response import (
-    Background,
-    decay_rate_values,
-    displacement,
-    prepare,
-    receptance,
-    receptance_values,
-    track_decay_rates,
-)
-from trackdecay.irregular.track import IrregularTrack, zone
+from typing import TYPE_CHECKING
+
+from trackdecay import _lazy
+
+if TYPE_CHECKING:
+    from trackdecay.irregular.physics import AccuracyWarning
+    from trackdecay.irregular.random_zone import (
+        DecaySettings,
+        MonteCarloResult,
+        RandomZone,
+        Scatter,
+        monte_carlo,
+        realisation_generator,
+    )
+    from trackdecay.irregular.response import (
+        Background,
+        decay_rate_values,
+        displacement,
+        prepare,
+        receptance,
+        receptance_values,
+        track_decay_rates,
+    )
+    from trackdecay.irregular.track import IrregularTrack, zone
 
 __all__ = [
     "AccuracyWarning",
@@ -57,3 +62,26 @@ __all__ = [
     "track_decay_rates",
     "zone",
 ]
+
+#: Exported name -> the module that defines it, imported on first use (:mod:`trackdecay._lazy`).
+_EXPORTS = {
+    "AccuracyWarning": "trackdecay.irregular.physics",
+    "Background": "trackdecay.irregular.response",
+    "DecaySettings": "trackdecay.irregular.random_zone",
+    "IrregularTrack": "trackdecay.irregular.track",
+    "MonteCarloResult": "trackdecay.irregular.random_zone",
+    "RandomZone": "trackdecay.irregular.random_zone",
+    "Scatter": "trackdecay.irregular.random_zone",
+    "decay_rate_values": "trackdecay.irregular.response",
+    "displacement": "trackdecay.irregular.response",
+    "monte_carlo": "trackdecay.irregular.random_zone",
+    "prepare": "trackdecay.irregular.response",
+    "realisation_generator": "trackdecay.irregular.random_zone",
+    "receptance": "trackdecay.irregular.response",
+    "receptance_values": "trackdecay.irregular.response",
+    "track_decay_rates": "trackdecay.irregular.response",
+    "zone": "trackdecay.irregular.track",
+}
+
+if not TYPE_CHECKING:  # type checkers see the imports above
+    __getattr__, __dir__ = _lazy.attach(__name__, _EXPORTS, __all__)

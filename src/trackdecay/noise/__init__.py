@@ -17,16 +17,21 @@
 
 from __future__ import annotations
 
-from trackdecay.noise.pass_by import (
-    NoiseChange,
-    PassBySettings,
-    RollingNoise,
-    RoughnessSpectrum,
-    TreatmentWeights,
-    pass_by_change,
-    rolling_noise,
-)
-from trackdecay.noise.rail import a_weighted_change, level_change
+from typing import TYPE_CHECKING
+
+from trackdecay import _lazy
+
+if TYPE_CHECKING:
+    from trackdecay.noise.pass_by import (
+        NoiseChange,
+        PassBySettings,
+        RollingNoise,
+        RoughnessSpectrum,
+        TreatmentWeights,
+        pass_by_change,
+        rolling_noise,
+    )
+    from trackdecay.noise.rail import a_weighted_change, level_change
 
 __all__ = [
     "NoiseChange",
@@ -39,3 +44,19 @@ __all__ = [
     "pass_by_change",
     "rolling_noise",
 ]
+
+#: Exported name -> the module that defines it, imported on first use (:mod:`trackdecay._lazy`).
+_EXPORTS = {
+    "NoiseChange": "trackdecay.noise.pass_by",
+    "PassBySettings": "trackdecay.noise.pass_by",
+    "RollingNoise": "trackdecay.noise.pass_by",
+    "RoughnessSpectrum": "trackdecay.noise.pass_by",
+    "TreatmentWeights": "trackdecay.noise.pass_by",
+    "a_weighted_change": "trackdecay.noise.rail",
+    "level_change": "trackdecay.noise.rail",
+    "pass_by_change": "trackdecay.noise.pass_by",
+    "rolling_noise": "trackdecay.noise.pass_by",
+}
+
+if not TYPE_CHECKING:  # type checkers see the imports above
+    __getattr__, __dir__ = _lazy.attach(__name__, _EXPORTS, __all__)

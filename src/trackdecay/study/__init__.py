@@ -105,35 +105,40 @@ Stable interface (other commands code against it)
 
 from __future__ import annotations
 
-from trackdecay.progress import ProgressCallback
-from trackdecay.study.engine import compute_study, study_attrs, study_choices
-from trackdecay.study.grid import PAPER_DIMS, Label, ScenarioGrid, reference_grid
-from trackdecay.study.outputs import (
-    LIGHT_DAMPING_SUPPORTS,
-    REGISTRY,
-    SNAPSHOT_RAIL_LOSS,
-    Output,
-    StudyRun,
-    decay_rates,
-    snapshot_field,
-)
-from trackdecay.study.settings import (
-    FILE_NAMES,
-    MAX_FREQUENCIES,
-    MAX_FREQUENCY,
-    MIN_FEATURE_FREQUENCIES,
-    MIN_FREQUENCIES,
-    NAMED_POSITIONS,
-    OUTPUTS,
-    WAVE_FREQUENCIES,
-    StudySettings,
-    as_position,
-    frequency_sweep,
-    position_from_label,
-    position_label,
-    position_text,
-    sweep_size,
-)
+from typing import TYPE_CHECKING
+
+from trackdecay import _lazy
+
+if TYPE_CHECKING:
+    from trackdecay.progress import ProgressCallback
+    from trackdecay.study.engine import compute_study, study_attrs, study_choices
+    from trackdecay.study.grid import PAPER_DIMS, Label, ScenarioGrid, reference_grid
+    from trackdecay.study.outputs import (
+        LIGHT_DAMPING_SUPPORTS,
+        REGISTRY,
+        SNAPSHOT_RAIL_LOSS,
+        Output,
+        StudyRun,
+        decay_rates,
+        snapshot_field,
+    )
+    from trackdecay.study.settings import (
+        FILE_NAMES,
+        MAX_FREQUENCIES,
+        MAX_FREQUENCY,
+        MIN_FEATURE_FREQUENCIES,
+        MIN_FREQUENCIES,
+        NAMED_POSITIONS,
+        OUTPUTS,
+        WAVE_FREQUENCIES,
+        StudySettings,
+        as_position,
+        frequency_sweep,
+        position_from_label,
+        position_label,
+        position_text,
+        sweep_size,
+    )
 
 __all__ = [
     "FILE_NAMES",
@@ -167,3 +172,40 @@ __all__ = [
     "study_choices",
     "sweep_size",
 ]
+
+#: Exported name -> the module that defines it, imported on first use (:mod:`trackdecay._lazy`).
+_EXPORTS = {
+    "FILE_NAMES": "trackdecay.study.settings",
+    "LIGHT_DAMPING_SUPPORTS": "trackdecay.study.outputs",
+    "MAX_FREQUENCIES": "trackdecay.study.settings",
+    "MAX_FREQUENCY": "trackdecay.study.settings",
+    "MIN_FEATURE_FREQUENCIES": "trackdecay.study.settings",
+    "MIN_FREQUENCIES": "trackdecay.study.settings",
+    "NAMED_POSITIONS": "trackdecay.study.settings",
+    "OUTPUTS": "trackdecay.study.settings",
+    "PAPER_DIMS": "trackdecay.study.grid",
+    "REGISTRY": "trackdecay.study.outputs",
+    "SNAPSHOT_RAIL_LOSS": "trackdecay.study.outputs",
+    "WAVE_FREQUENCIES": "trackdecay.study.settings",
+    "Label": "trackdecay.study.grid",
+    "Output": "trackdecay.study.outputs",
+    "ProgressCallback": "trackdecay.progress",
+    "ScenarioGrid": "trackdecay.study.grid",
+    "StudyRun": "trackdecay.study.outputs",
+    "StudySettings": "trackdecay.study.settings",
+    "as_position": "trackdecay.study.settings",
+    "compute_study": "trackdecay.study.engine",
+    "decay_rates": "trackdecay.study.outputs",
+    "frequency_sweep": "trackdecay.study.settings",
+    "position_from_label": "trackdecay.study.settings",
+    "position_label": "trackdecay.study.settings",
+    "position_text": "trackdecay.study.settings",
+    "reference_grid": "trackdecay.study.grid",
+    "snapshot_field": "trackdecay.study.outputs",
+    "study_attrs": "trackdecay.study.engine",
+    "study_choices": "trackdecay.study.engine",
+    "sweep_size": "trackdecay.study.settings",
+}
+
+if not TYPE_CHECKING:  # type checkers see the imports above
+    __getattr__, __dir__ = _lazy.attach(__name__, _EXPORTS, __all__)
