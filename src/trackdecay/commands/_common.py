@@ -11,18 +11,18 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-from numpy.typing import NDArray
-
+from trackdecay.commands._choices import POSITIONS
 from trackdecay.errors import UserError
-from trackdecay.io.datasets import FORMATS
-from trackdecay.model import Track
-from trackdecay.presets import reference_track
-from trackdecay.response import NAMED_POSITIONS, POSITION_LIMIT, SolverInfo, WaveField
+from trackdecay.io.formats import FORMATS
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the parser is built without numpy and the model: see run() of commands
+    import numpy as np
+    from numpy.typing import NDArray
+
     from trackdecay import config as config_module
+    from trackdecay.model import Track
     from trackdecay.report.draw import PlotStyle
+    from trackdecay.response import SolverInfo, WaveField
 
 
 #: Defaults of the preset flags; ``--config`` may not be combined with other values.
@@ -83,6 +83,8 @@ def track_from_args(args: argparse.Namespace) -> Track:
     """The track of ``--config FILE``, or of the preset flags."""
     path = getattr(args, "config", None)
     if path is None:
+        from trackdecay.presets import reference_track
+
         return reference_track(
             pad=args.pad, ballast=args.ballast, bay=args.bay, dampers=args.dampers
         )
@@ -259,7 +261,7 @@ def frequency_grid(
     )
 
     for name, value in (("--fmin", fmin), ("--fmax", fmax), ("--df", df)):
-        if not np.isfinite(value) or value <= 0:
+        if not math.isfinite(value) or value <= 0:
             raise UserError(f"{name} must be a finite frequency > 0 Hz, got {value:g}")
     if fmax < fmin:
         raise UserError(f"--fmax ({fmax:g} Hz) must not be below --fmin ({fmin:g} Hz)")
@@ -286,7 +288,9 @@ def frequency_grid(
 
 def position_arg(text: str) -> str | float:
     """argparse type of ``--position``: ``midspan``, ``above_sleeper`` or a distance in m."""
-    if text in NAMED_POSITIONS:
+    from trackdecay.response import POSITION_LIMIT
+
+    if text in POSITIONS:
         return text
     try:
         value = float(text)
@@ -381,6 +385,8 @@ def field_in_pieces(
 ) -> WaveField:
     """``compute(frequency)`` in pieces of the frequency axis that fit the memory limit
     (:func:`trackdecay.study.resources.frequency_chunks`), joined into one field."""
+    import numpy as np
+
     from trackdecay.response import WaveField
     from trackdecay.study import resources
 

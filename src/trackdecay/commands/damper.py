@@ -20,8 +20,6 @@ import argparse
 import sys
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from trackdecay.commands._common import (
     add_frequency_options,
     add_output_options,
@@ -29,13 +27,13 @@ from trackdecay.commands._common import (
     frequency_grid,
 )
 from trackdecay.errors import UserError
-from trackdecay.model import Damper
-from trackdecay.presets import RAIL_DAMPER
 
 if TYPE_CHECKING:
+    import numpy as np
     import xarray as xr
 
     from trackdecay.io import FileGroup
+    from trackdecay.model import Damper
 
 NAME = "damper"
 HELP = "rail damper: transfer functions H1, H2 and natural frequencies"
@@ -55,6 +53,8 @@ def register(parser: argparse.ArgumentParser) -> None:
 
 
 def damper_from_args(args: argparse.Namespace) -> Damper:
+    from trackdecay.presets import RAIL_DAMPER
+
     if args.config is None:
         return RAIL_DAMPER
     from trackdecay import config
@@ -78,6 +78,7 @@ def damper_from_args(args: argparse.Namespace) -> Damper:
 
 def damper_dataset(damper: Damper, frequency: np.ndarray) -> xr.Dataset:
     """``transfer`` (damping, stage, frequency_hz) complex [-] with magnitude and phase."""
+    import numpy as np
     import xarray as xr
 
     omega = 2 * np.pi * frequency
@@ -113,6 +114,8 @@ def damper_dataset(damper: Damper, frequency: np.ndarray) -> xr.Dataset:
 def _plot(ds: xr.Dataset, path: str, files: FileGroup) -> None:
     """Modulus and phase over a log frequency axis; the phase unwrapped as in the report
     (:func:`trackdecay.plotting.phase_deg`)."""
+    import numpy as np
+
     from trackdecay.io import save_figure
     from trackdecay.plotting import (
         frequency_axis,
@@ -158,6 +161,8 @@ def _plot(ds: xr.Dataset, path: str, files: FileGroup) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from trackdecay.io import atomic_files, write_dataset
 
     fmt = check_outputs(args)

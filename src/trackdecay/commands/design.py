@@ -42,6 +42,7 @@ import tomllib
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from trackdecay.commands._choices import AGGREGATES, LAYOUTS, MAX_STAGES, OBJECTIVES
 from trackdecay.errors import UserError
 
 if TYPE_CHECKING:
@@ -56,8 +57,6 @@ ORDER = 45
 
 def register(parser: argparse.ArgumentParser) -> None:
     from trackdecay.commands.noise import add_pass_by_options
-    from trackdecay.design.objectives import AGGREGATES, OBJECTIVES
-    from trackdecay.design.space import LAYOUTS, MAX_STAGES
 
     parser.add_argument("study", metavar="STUDY.toml", help="the study file (track grid)")
     parser.add_argument(
@@ -167,8 +166,6 @@ def run(args: argparse.Namespace) -> int:
     if args.mass is not None:
         request = replace(request, budgets=_budgets(args.mass))
     if args.stages is not None:
-        from trackdecay.design.space import MAX_STAGES
-
         if not 1 <= args.stages <= MAX_STAGES:
             raise UserError(
                 f"--stages {args.stages} is out of range; an integer in [1, {MAX_STAGES}]"

@@ -52,30 +52,20 @@ import dataclasses
 import math
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from trackdecay import en15461
-from trackdecay.bands import band_index
 from trackdecay.commands._common import (
     add_track_options,
     check_outputs,
     track_from_args,
 )
 from trackdecay.commands.noise import add_pass_by_options, pass_by_options
-from trackdecay.en15461 import (
-    DEFAULT_LINES_PER_BAND,
-    EN15461Result,
-    from_band_levels,
-    from_transfer_function,
-    virtual_measurement,
-    with_rail_noise_change,
-)
+from trackdecay.en15461.defaults import DEFAULT_LINES_PER_BAND
 from trackdecay.errors import UserError
-from trackdecay.io import read_measurement, read_rail_spectrum
-from trackdecay.model import Track
-from trackdecay.presets import BAYS
+
+if TYPE_CHECKING:
+    from trackdecay.en15461 import EN15461Result
+    from trackdecay.model import Track
 
 NAME = "en15461"
 HELP = "EN 15461 track decay rate from measured or model transfer functions, ISO 3095 check"
@@ -233,6 +223,9 @@ def register(parser: argparse.ArgumentParser) -> None:
 def _from_measurement(
     path: str, args: argparse.Namespace, bay: float | None, label: str
 ) -> EN15461Result:
+    from trackdecay.en15461 import from_band_levels, from_transfer_function
+    from trackdecay.io import read_measurement
+
     data = read_measurement(path)
     try:
         if data.kind == "narrow":
@@ -266,6 +259,10 @@ def _from_measurement(
 
 
 def _grid_note(result: EN15461Result, bay: float) -> str:
+    import numpy as np
+
+    from trackdecay import en15461
+
     grid = en15461.position_grid(bay)
     x = result.positions
     if x.size == grid.size and np.allclose(x, grid, rtol=0, atol=GRID_TOLERANCE):
@@ -279,6 +276,8 @@ def _grid_note(result: EN15461Result, bay: float) -> str:
 def _model_track(args: argparse.Namespace, dampers: bool) -> Track:
     """The track of --config, or the preset track of the shared track options with a bay
     given by name or in m."""
+    from trackdecay.model import Track
+
     if args.config is not None:
         track = track_from_args(args)
         if dampers and not track.has_dampers:
@@ -316,6 +315,8 @@ def _comparison_columns(
     args: argparse.Namespace,
     what: str,
 ) -> EN15461Result:
+    from trackdecay.en15461 import with_rail_noise_change
+    from trackdecay.io import read_rail_spectrum
     from trackdecay.noise.pass_by import pass_by_change
 
     spectrum = args.rail_spectrum
@@ -339,6 +340,8 @@ def with_pass_by_change(
     """``result`` (with its rail-noise change) with the total pass-by change of ``noise``
     (a :class:`~trackdecay.NoiseChange`): the column ``total_noise_change_db`` and notes
     giving the rail-only and the total A-weighted changes on the same CNOSSOS-EU spectrum."""
+    import numpy as np
+
     rows = np.searchsorted(noise.band, result.band)
     s = noise.settings
     spectrum = (
@@ -359,7 +362,9 @@ def with_pass_by_change(
 
 
 def _run_model(args: argparse.Namespace) -> EN15461Result:
+    from trackdecay import en15461
     from trackdecay.bands import third_octave_bands
+    from trackdecay.en15461 import virtual_measurement
     from trackdecay.study import resources
     from trackdecay.study.settings import MAX_FREQUENCIES
 
@@ -447,6 +452,9 @@ def _figure(result: EN15461Result, model: bool) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
+    from trackdecay.bands import band_index
+    from trackdecay.presets import BAYS
+
     check_outputs(args)  # -o / --plot: suffix, existing files (--force), before computing
     if args.model and args.data:
         raise UserError("give either DATA.csv or --model, not both")

@@ -21,8 +21,7 @@ import argparse
 import sys
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
+from trackdecay.commands._choices import POSITIONS as NAMED_POSITIONS
 from trackdecay.commands._common import (
     add_db_option,
     add_frequency_options,
@@ -32,9 +31,9 @@ from trackdecay.commands._common import (
     frequency_grid,
     track_from_args,
 )
-from trackdecay.response import NAMED_POSITIONS
 
 if TYPE_CHECKING:
+    import numpy as np
     import xarray as xr
 
     from trackdecay.io import FileGroup
@@ -62,6 +61,7 @@ def register(parser: argparse.ArgumentParser) -> None:
 
 def frequencies_dataset(study_ds: xr.Dataset, track: Any) -> xr.Dataset:
     """``frequency_hz`` (curve, feature) from the single-scenario Dataset of compute_study."""
+    import numpy as np
     import xarray as xr
 
     from trackdecay.features import FEATURES, simply_supported_frequency
@@ -93,6 +93,8 @@ def frequencies_dataset(study_ds: xr.Dataset, track: Any) -> xr.Dataset:
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from trackdecay.io import atomic_files, write_dataset
     from trackdecay.study import MIN_FEATURE_FREQUENCIES, ScenarioGrid, StudySettings, compute_study
 
@@ -134,6 +136,8 @@ def run(args: argparse.Namespace) -> int:
 def _plot(
     track: Any, frequency: np.ndarray, ds: xr.Dataset, args: argparse.Namespace, files: FileGroup
 ) -> None:
+    import numpy as np
+
     from trackdecay.io import save_figure
     from trackdecay.plotting import (
         FEATURE_LABELS,

@@ -47,14 +47,12 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-from numpy.typing import NDArray
-
 from trackdecay.errors import UserError
-from trackdecay.io.measurements import csv_number as _number
-from trackdecay.io.measurements import csv_rows
 
 if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
     from trackdecay.noise.pass_by import NoiseChange
 
 NAME = "noise"
@@ -117,7 +115,7 @@ def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | Non
     ``overrides``: the study-file table they override (e.g. ``"[design.pass_by]"``); then
     an option not given is ``None`` and the table (else the default) applies.
     """
-    from trackdecay.noise import pass_by as pass_by
+    from trackdecay.noise import defaults as pass_by  # constants only: no model for --help
 
     def default(value: object) -> object:
         return None if overrides else value
@@ -197,6 +195,8 @@ def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | Non
 
 def _rows(path: str) -> Iterator[tuple[int, list[str]]]:
     """Non-blank, non-comment rows with their line numbers, cells stripped."""
+    from trackdecay.io.measurements import csv_rows
+
     for line, row in csv_rows(path):
         yield line, [c.strip() for c in row]
 
@@ -205,6 +205,10 @@ def read_decay_rates(
     path: str, position: str | None, want_without: bool = False
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]:
     """(nominal bands [Hz], decay rates [dB/m], untreated rates or None) of a CSV file."""
+    import numpy as np
+
+    from trackdecay.io.measurements import csv_number as _number
+
     rows = iter(_rows(path))
     first = next(rows, None)
     expected = "band_hz,tdr_db_per_m (or a 'trackdecay tdr' / 'trackdecay en15461' output)"
@@ -344,6 +348,8 @@ def pass_by_options(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from trackdecay.io import check_output_folder
     from trackdecay.noise.pass_by import pass_by_change
     from trackdecay.report import check_output_dir

@@ -15,9 +15,6 @@ import argparse
 import sys
 from typing import TYPE_CHECKING
 
-import numpy as np
-from numpy.typing import NDArray
-
 from trackdecay.commands._common import (
     add_db_option,
     add_frequency_options,
@@ -31,12 +28,13 @@ from trackdecay.commands._common import (
     track_from_args,
 )
 from trackdecay.errors import UserError
-from trackdecay.response import WaveField
 
 if TYPE_CHECKING:
+    import numpy as np
     import xarray as xr
+    from numpy.typing import NDArray
 
-    from trackdecay.response import Receptance
+    from trackdecay.response import Receptance, WaveField
 
 NAME = "receptance"
 HELP = "point receptance [m/N] of a track, to CSV/JSON/NetCDF and PNG"
@@ -92,8 +90,10 @@ def receptance_dataset(result: Receptance) -> xr.Dataset:
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from trackdecay.io import atomic_files, save_figure, write_columns, write_dataset
-    from trackdecay.response import Receptance, receptance, resolve_position
+    from trackdecay.response import Receptance, WaveField, receptance, resolve_position
 
     fmt = check_outputs(args)
     track = track_from_args(args)

@@ -19,8 +19,8 @@ import math
 import sys
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
+from trackdecay.commands._choices import PARTITION_EXTENT_BAYS, POINTS_PER_BAND
+from trackdecay.commands._choices import POSITIONS as NAMED_POSITIONS
 from trackdecay.commands._common import (
     LONG_SECONDS,
     add_output_options,
@@ -34,7 +34,6 @@ from trackdecay.commands._common import (
     track_from_args,
 )
 from trackdecay.errors import UserError
-from trackdecay.response import NAMED_POSITIONS
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -56,8 +55,6 @@ def add_position_option(parser: argparse.ArgumentParser, many: bool = True) -> N
 
 
 def register(parser: argparse.ArgumentParser) -> None:
-    from trackdecay.decay_result import PARTITION_EXTENT_BAYS, POINTS_PER_BAND
-
     add_track_options(parser)
     add_position_option(parser)
     g = parser.add_argument_group("bands and partition")
@@ -100,6 +97,7 @@ def _bands(args: argparse.Namespace) -> Any:
 
 def tdr_dataset(results: list[Any]) -> xr.Dataset:
     """``tdr_db_per_m`` (position, band_hz) [dB/m] of :class:`DecayRate` results."""
+    import numpy as np
     import xarray as xr
 
     first = results[0]
@@ -131,6 +129,8 @@ def tdr_dataset(results: list[Any]) -> xr.Dataset:
 def decay_rates_in_pieces(track: Any, position: Any, bands: Any, args: argparse.Namespace) -> Any:
     """:func:`~trackdecay.track_decay_rate` over groups of bands whose fields fit the memory
     limit (:mod:`trackdecay.study.resources`), joined into one result."""
+    import numpy as np
+
     from trackdecay.decay_result import (
         PARTITION_STEP_BAYS,
         TRUNCATED_MARGIN_BAYS,
@@ -190,6 +190,8 @@ def decay_rates_in_pieces(track: Any, position: Any, bands: Any, args: argparse.
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from trackdecay.io import atomic_files, save_figure, write_dataset
     from trackdecay.study.settings import MAX_EXTENT_BAYS, MAX_POINTS_PER_BAND
 

@@ -25,9 +25,6 @@ import math
 import sys
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-from numpy.typing import NDArray
-
 from trackdecay.commands._common import (
     add_output_options,
     add_track_options,
@@ -41,7 +38,9 @@ from trackdecay.commands._common import (
 from trackdecay.errors import UserError
 
 if TYPE_CHECKING:
+    import numpy as np
     import xarray as xr
+    from numpy.typing import NDArray
 
     from trackdecay.io import FileGroup
     from trackdecay.response import WaveField
@@ -119,6 +118,7 @@ def _check(args: argparse.Namespace) -> None:
 
 
 def supported_dataset(track: Any, args: argparse.Namespace) -> xr.Dataset:
+    import numpy as np
     import xarray as xr
 
     from trackdecay.study import SNAPSHOT_RAIL_LOSS, snapshot_field
@@ -174,6 +174,7 @@ def supported_dataset(track: Any, args: argparse.Namespace) -> xr.Dataset:
 
 
 def free_dataset(track: Any, args: argparse.Namespace) -> xr.Dataset:
+    import numpy as np
     import xarray as xr
 
     from trackdecay.waves import PARTS, SNAPSHOT_STEPS, free_wave_parts, snapshots

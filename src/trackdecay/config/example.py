@@ -10,8 +10,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from importlib.resources import files
 
-from trackdecay.config.settings import study_defaults
-
 #: File name of the illustrative pad table the ``60e1`` example reads (in the package data,
 #: and written beside the study file by ``trackdecay init --example 60e1``).
 PAD_TABLE = "example_pad_table.csv"
@@ -206,6 +204,8 @@ def example_config(
         raise ValueError(f"example must be one of {EXAMPLES}, got {example!r}")
     if example == "60e1":
         return EXAMPLE_60E1.format(name=name, pad_table=pad_table.replace("\\", "/"))
+    from trackdecay.config.settings import study_defaults  # the model: not for --help
+
     d = study_defaults()
     return EXAMPLE.format(
         name=name,

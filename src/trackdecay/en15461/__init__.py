@@ -83,9 +83,9 @@ __all__ = [
 #: Exported name -> the module that defines it, imported on first use (:mod:`trackdecay._lazy`).
 _EXPORTS = {
     "DB_PER_NEPER": "trackdecay.en15461.physics",
-    "DEFAULT_FMAX": "trackdecay.en15461.result",
-    "DEFAULT_FMIN": "trackdecay.en15461.result",
-    "DEFAULT_LINES_PER_BAND": "trackdecay.en15461.result",
+    "DEFAULT_FMAX": "trackdecay.en15461.defaults",
+    "DEFAULT_FMIN": "trackdecay.en15461.defaults",
+    "DEFAULT_LINES_PER_BAND": "trackdecay.en15461.defaults",
     "FAR_FIELD_DROP": "trackdecay.en15461.physics",
     "FLOOR_FACTOR": "trackdecay.en15461.physics",
     "POSITIONS_IN_BAYS": "trackdecay.en15461.physics",

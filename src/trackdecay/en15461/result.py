@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from trackdecay.bands import Bands, Base, bands_spanned, third_octave_bands
 from trackdecay.decay_result import track_decay_rate
 from trackdecay.en15461 import physics
+from trackdecay.en15461.defaults import DEFAULT_FMAX, DEFAULT_FMIN, DEFAULT_LINES_PER_BAND
 from trackdecay.model import Track
 from trackdecay.noise import rail as rail_noise
 from trackdecay.propagation import propagation
@@ -37,11 +38,6 @@ if TYPE_CHECKING:
     import xarray as xr
     from matplotlib.axes import Axes
 
-#: Default band range [Hz, nominal] (EN 15461: at least 100 Hz - 5 kHz).
-DEFAULT_FMIN = 100.0
-DEFAULT_FMAX = 5000.0
-#: Default number of frequency lines per band in a virtual measurement.
-DEFAULT_LINES_PER_BAND = 32
 #: Supports beyond the farthest EN 15461 position in the truncated model [bays].
 SUPPORT_MARGIN_BAYS = 10
 

@@ -62,7 +62,7 @@ __all__ = [
 
 #: Exported name -> the module that defines it, imported on first use (:mod:`trackdecay._lazy`).
 _EXPORTS = {
-    "FORMATS": "trackdecay.io.datasets",
+    "FORMATS": "trackdecay.io.formats",
     "FileGroup": "trackdecay.io.atomic",
     "Measurement": "trackdecay.io.measurements",
     "atomic_files": "trackdecay.io.atomic",

@@ -20,6 +20,7 @@ import numpy as np
 
 from trackdecay.errors import UserError
 from trackdecay.io.atomic import FileGroup, atomic_open, atomic_write
+from trackdecay.io.formats import FORMATS
 
 if TYPE_CHECKING:  # xarray is imported where it is used: the command line starts faster
     import xarray as xr
@@ -35,9 +36,6 @@ __all__ = [
     "write_columns",
     "write_dataset",
 ]
-
-#: Formats of :func:`write_dataset`.
-FORMATS = ("csv", "json", "netcdf")
 
 
 def split_complex(dataset: xr.Dataset) -> xr.Dataset:

@@ -28,6 +28,15 @@ from trackdecay.decay_result import DecayRate
 from trackdecay.noise import cnossos_tables as tables
 from trackdecay.noise import rail as rail_noise
 from trackdecay.noise import rolling
+from trackdecay.noise.defaults import (
+    DEFAULT_AXLES_PER_METRE,
+    DEFAULT_RAIL_ROUGHNESS,
+    DEFAULT_SPEED,
+    DEFAULT_TRACK_CLASS,
+    DEFAULT_WHEEL_DIAMETER,
+    DEFAULT_WHEEL_LOAD,
+    DEFAULT_WHEEL_ROUGHNESS,
+)
 from trackdecay.standards import a_weighting
 
 if TYPE_CHECKING:
@@ -36,20 +45,6 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-#: Default train speed [m/s] (130 km/h).
-DEFAULT_SPEED = 130.0 / 3.6
-#: Default track class: mono-block concrete sleeper, medium rail pad (Table G-3 "M/M").
-DEFAULT_TRACK_CLASS = "M/M"
-#: Default wheel diameter [m].
-DEFAULT_WHEEL_DIAMETER = 0.92
-#: Default wheel load [N] (the contact-filter column of Table G-2 for common wheels).
-DEFAULT_WHEEL_LOAD = 50e3
-#: Default rail roughness class (Table G-1: average network) and wheel brake type (disc).
-DEFAULT_RAIL_ROUGHNESS = "M"
-DEFAULT_WHEEL_ROUGHNESS = "n"
-#: Default axles per metre of train [1/m]: 4 axles per 20 m vehicle. It shifts every
-#: component level by the same amount, so no change depends on it.
-DEFAULT_AXLES_PER_METRE = 0.2
 #: Highest accepted speed [m/s] (540 km/h).
 MAX_SPEED = 150.0
 #: Accepted tolerance when matching a wheel diameter [m] or load [N] to a table column.
