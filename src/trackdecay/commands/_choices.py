@@ -5,8 +5,10 @@ Each one is a copy: ``tests/test_startup.py`` checks it against the module that 
 (named in its comment), so that the two cannot drift apart.
 """
 
+from typing import Literal
+
 #: :data:`trackdecay.response.NAMED_POSITIONS`.
-POSITIONS = ("midspan", "above_sleeper")
+POSITIONS: tuple[Literal["midspan", "above_sleeper"], ...] = ("midspan", "above_sleeper")
 #: :data:`trackdecay.decay_result.POINTS_PER_BAND`.
 POINTS_PER_BAND = 64
 #: :data:`trackdecay.decay_result.PARTITION_EXTENT_BAYS`.
