@@ -48,6 +48,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from trackdecay.errors import UserError
+from trackdecay.noise.defaults import (
+    DEFAULT_AXLES_PER_METRE,
+    DEFAULT_RAIL_ROUGHNESS,
+    DEFAULT_TRACK_CLASS,
+    DEFAULT_WHEEL_ROUGHNESS,
+)
 
 if TYPE_CHECKING:
     import numpy as np
@@ -115,7 +121,6 @@ def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | Non
     ``overrides``: the study-file table they override (e.g. ``"[design.pass_by]"``); then
     an option not given is ``None`` and the table (else the default) applies.
     """
-    from trackdecay.noise import defaults as pass_by  # constants only: no model for --help
 
     def default(value: object) -> object:
         return None if overrides else value
@@ -127,8 +132,8 @@ def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | Non
     )
     v.add_argument(
         "--track",
-        default=default(pass_by.DEFAULT_TRACK_CLASS),
-        help=f"track class of Table G-3 (default {pass_by.DEFAULT_TRACK_CLASS}; see above)",
+        default=default(DEFAULT_TRACK_CLASS),
+        help=f"track class of Table G-3 (default {DEFAULT_TRACK_CLASS}; see above)",
     )
     v.add_argument(
         "--wheel",
@@ -143,13 +148,13 @@ def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | Non
     )
     v.add_argument(
         "--rail-roughness",
-        default=default(pass_by.DEFAULT_RAIL_ROUGHNESS),
-        help=f"E, M or a CSV wavelength_mm,level_db (default {pass_by.DEFAULT_RAIL_ROUGHNESS})",
+        default=default(DEFAULT_RAIL_ROUGHNESS),
+        help=f"E, M or a CSV wavelength_mm,level_db (default {DEFAULT_RAIL_ROUGHNESS})",
     )
     v.add_argument(
         "--wheel-roughness",
-        default=default(pass_by.DEFAULT_WHEEL_ROUGHNESS),
-        help=f"c, k, n or a CSV wavelength_mm,level_db (default {pass_by.DEFAULT_WHEEL_ROUGHNESS})",
+        default=default(DEFAULT_WHEEL_ROUGHNESS),
+        help=f"c, k, n or a CSV wavelength_mm,level_db (default {DEFAULT_WHEEL_ROUGHNESS})",
     )
     v.add_argument(
         "--roughness",
@@ -171,8 +176,8 @@ def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | Non
     m.add_argument(
         "--axles-per-metre",
         type=float,
-        default=default(pass_by.DEFAULT_AXLES_PER_METRE),
-        help=f"axles per metre of train [1/m] (default {pass_by.DEFAULT_AXLES_PER_METRE:g}; "
+        default=default(DEFAULT_AXLES_PER_METRE),
+        help=f"axles per metre of train [1/m] (default {DEFAULT_AXLES_PER_METRE:g}; "
         "levels only, no change depends on it)",
     )
     m.add_argument(
