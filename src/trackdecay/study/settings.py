@@ -24,14 +24,16 @@ import dataclasses
 import json
 import math
 from dataclasses import dataclass
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
 from trackdecay.decay_result import PARTITION_EXTENT_BAYS, PARTITION_STEP_BAYS, POINTS_PER_BAND
-from trackdecay.irregular.random_zone import RandomZone
 from trackdecay.response import NAMED_POSITIONS, Method, Position, position_text
+
+if TYPE_CHECKING:  # imported on use: the command line's frequency checks need none of it
+    import trackdecay.irregular
 
 __all__ = [
     "DEFAULT_OUTPUTS",
@@ -196,6 +198,12 @@ TASK_SECONDS = 1.0
 SWEEP_SECONDS = 1.2e-6
 
 
+def _default_zone() -> trackdecay.irregular.RandomZone:
+    from trackdecay.irregular import RandomZone
+
+    return RandomZone()
+
+
 @dataclass(frozen=True)
 class RandomSettings:
     """A Monte Carlo study: how the random zone scatters and how many realisations.
@@ -205,7 +213,7 @@ class RandomSettings:
     (``realisations_per_task``) and the number of workers do not change any number.
     """
 
-    zone: RandomZone = dataclasses.field(default_factory=RandomZone)
+    zone: trackdecay.irregular.RandomZone = dataclasses.field(default_factory=_default_zone)
     """The zone's bays and their scatter."""
     realisations: int = 100
     """Number of realisations per scenario."""
@@ -222,6 +230,8 @@ class RandomSettings:
     ``None``: all of them (and their statistics)."""
 
     def __post_init__(self) -> None:
+        from trackdecay.irregular import RandomZone
+
         if not isinstance(self.zone, RandomZone):
             raise ValueError(f"RandomSettings.zone must be a RandomZone, got {self.zone!r}")
         for name, low, high in (
