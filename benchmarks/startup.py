@@ -8,6 +8,10 @@ Each command runs in a new process (start-up included); the table gives the medi
 against the target of issue 15 item 3, and the heavy libraries each process imported
 (``-X importtime``): building the parser must import none of scipy, xarray, pandas and
 matplotlib. Run it under another tree (``PYTHONPATH=<other src>``) for another version.
+
+The first line says whether the package's bytecode is cached (``__pycache__``): an installed
+package has it; with ``PYTHONDONTWRITEBYTECODE=1`` and no cache every process compiles the
+modules it imports from source (``python -m compileall <src>/trackdecay`` writes the cache).
 """
 
 from __future__ import annotations
@@ -34,8 +38,19 @@ def timed(argv: list[str], repeats: int) -> tuple[float, list[str]]:
     return statistics.median(seconds), [m for m in HEAVY if m in modules]
 
 
+def bytecode_cached() -> bool:
+    """Whether the command line's modules have cached bytecode (as an installed package)."""
+    done = subprocess.run(
+        [sys.executable, "-c", "import importlib.util, trackdecay.cli as c; "
+         "print(importlib.util.cache_from_source(c.__file__))"],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    return Path(done.stdout.strip()).exists()
+
+
 def main() -> None:
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 10
+    print(f"bytecode cached: {'yes' if bytecode_cached() else 'no (compiled at every start)'}")
     with tempfile.TemporaryDirectory() as tmp:
         out = str(Path(tmp) / "r.csv")
         cases = [

@@ -170,3 +170,22 @@ def test_python_m_trackdecay_help() -> None:
     )
     assert done.returncode == 0
     assert "receptance" in done.stdout
+
+
+def test_running_one_command_imports_no_other_command() -> None:
+    out = _fresh(
+        """
+        import contextlib, io, sys
+        from trackdecay.cli import main
+        with contextlib.redirect_stdout(io.StringIO()):
+            try:
+                main(["receptance", "--help"])
+            except SystemExit:
+                pass
+        print(sorted(m for m in sys.modules if m.startswith("trackdecay.commands.")))
+        """
+    )
+    assert (
+        out == "['trackdecay.commands._choices', 'trackdecay.commands._common', "
+        "'trackdecay.commands.receptance']"
+    )

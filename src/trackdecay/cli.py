@@ -21,12 +21,14 @@ from trackdecay._version import __version__
 from trackdecay.errors import UserError
 
 
-def _command_modules() -> list[ModuleType]:
-    found = [
-        importlib.import_module(f"{commands.__name__}.{m.name}")
-        for m in pkgutil.iter_modules(commands.__path__)
-        if not m.name.startswith("_")
-    ]
+def _command_names() -> list[str]:
+    """The subcommands: the public modules of :mod:`trackdecay.commands` (not imported)."""
+    return [m.name for m in pkgutil.iter_modules(commands.__path__) if not m.name.startswith("_")]
+
+
+def _command_modules(only: str | None = None) -> list[ModuleType]:
+    names = [only] if only in _command_names() else _command_names()
+    found = [importlib.import_module(f"{commands.__name__}.{name}") for name in names]
     return sorted(found, key=lambda m: getattr(m, "ORDER", 50))
 
 
@@ -37,7 +39,10 @@ class _Parser(argparse.ArgumentParser):
         raise UserError(f"{self.prog}: {message}")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser of the command line; with ``command`` (a subcommand's name) only that
+    subcommand's module is imported and registered, so that running one command imports
+    none of the others (unknown names give the whole parser, and its error message)."""
     parser = _Parser(
         prog="trackdecay",
         description="Railway track vibration: receptance, bending waves and track decay rate "
@@ -46,7 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"trackdecay {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for module in _command_modules():
+    for module in _command_modules(command):
         p = sub.add_parser(
             module.NAME,
             help=module.HELP,
@@ -79,9 +84,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _main(argv: Sequence[str] | None) -> int:
-    parser = build_parser()
+    given = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(given[0] if given else None)
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(given)
         if args.command is None:
             parser.print_help()
             return 2
