@@ -47,14 +47,18 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-from numpy.typing import NDArray
-
 from trackdecay.errors import UserError
-from trackdecay.io.measurements import csv_number as _number
-from trackdecay.io.measurements import csv_rows
+from trackdecay.noise.defaults import (
+    DEFAULT_AXLES_PER_METRE,
+    DEFAULT_RAIL_ROUGHNESS,
+    DEFAULT_TRACK_CLASS,
+    DEFAULT_WHEEL_ROUGHNESS,
+)
 
 if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
     from trackdecay.noise.pass_by import NoiseChange
 
 NAME = "noise"
@@ -117,7 +121,6 @@ def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | Non
     ``overrides``: the study-file table they override (e.g. ``"[design.pass_by]"``); then
     an option not given is ``None`` and the table (else the default) applies.
     """
-    from trackdecay.noise import pass_by as pass_by
 
     def default(value: object) -> object:
         return None if overrides else value
@@ -129,8 +132,8 @@ def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | Non
     )
     v.add_argument(
         "--track",
-        default=default(pass_by.DEFAULT_TRACK_CLASS),
-        help=f"track class of Table G-3 (default {pass_by.DEFAULT_TRACK_CLASS}; see above)",
+        default=default(DEFAULT_TRACK_CLASS),
+        help=f"track class of Table G-3 (default {DEFAULT_TRACK_CLASS}; see above)",
     )
     v.add_argument(
         "--wheel",
@@ -145,13 +148,13 @@ def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | Non
     )
     v.add_argument(
         "--rail-roughness",
-        default=default(pass_by.DEFAULT_RAIL_ROUGHNESS),
-        help=f"E, M or a CSV wavelength_mm,level_db (default {pass_by.DEFAULT_RAIL_ROUGHNESS})",
+        default=default(DEFAULT_RAIL_ROUGHNESS),
+        help=f"E, M or a CSV wavelength_mm,level_db (default {DEFAULT_RAIL_ROUGHNESS})",
     )
     v.add_argument(
         "--wheel-roughness",
-        default=default(pass_by.DEFAULT_WHEEL_ROUGHNESS),
-        help=f"c, k, n or a CSV wavelength_mm,level_db (default {pass_by.DEFAULT_WHEEL_ROUGHNESS})",
+        default=default(DEFAULT_WHEEL_ROUGHNESS),
+        help=f"c, k, n or a CSV wavelength_mm,level_db (default {DEFAULT_WHEEL_ROUGHNESS})",
     )
     v.add_argument(
         "--roughness",
@@ -173,8 +176,8 @@ def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | Non
     m.add_argument(
         "--axles-per-metre",
         type=float,
-        default=default(pass_by.DEFAULT_AXLES_PER_METRE),
-        help=f"axles per metre of train [1/m] (default {pass_by.DEFAULT_AXLES_PER_METRE:g}; "
+        default=default(DEFAULT_AXLES_PER_METRE),
+        help=f"axles per metre of train [1/m] (default {DEFAULT_AXLES_PER_METRE:g}; "
         "levels only, no change depends on it)",
     )
     m.add_argument(
@@ -197,6 +200,8 @@ def add_pass_by_options(parser: argparse.ArgumentParser, *, overrides: str | Non
 
 def _rows(path: str) -> Iterator[tuple[int, list[str]]]:
     """Non-blank, non-comment rows with their line numbers, cells stripped."""
+    from trackdecay.io.measurements import csv_rows
+
     for line, row in csv_rows(path):
         yield line, [c.strip() for c in row]
 
@@ -205,6 +210,10 @@ def read_decay_rates(
     path: str, position: str | None, want_without: bool = False
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]:
     """(nominal bands [Hz], decay rates [dB/m], untreated rates or None) of a CSV file."""
+    import numpy as np
+
+    from trackdecay.io.measurements import csv_number as _number
+
     rows = iter(_rows(path))
     first = next(rows, None)
     expected = "band_hz,tdr_db_per_m (or a 'trackdecay tdr' / 'trackdecay en15461' output)"
@@ -344,6 +353,8 @@ def pass_by_options(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from trackdecay.io import check_output_folder
     from trackdecay.noise.pass_by import pass_by_change
     from trackdecay.report import check_output_dir
