@@ -235,3 +235,19 @@ def test_progress_bar_is_silent_when_stderr_is_not_a_terminal(
     assert "scenario" not in captured.err
     assert "\r" not in captured.err
     assert "%|" not in captured.err
+
+
+def test_auto_workers_keep_a_quick_grid_in_this_process(tmp_path: Path) -> None:
+    """workers="auto" times the first task here and starts no cluster for a grid whose
+    other tasks take less than AUTO_MIN_SECONDS (a cluster's start-up would dominate)."""
+    from trackdecay.scaleout import AUTO_MIN_TASKS
+
+    pads = ", ".join(f'"{60 + 30 * j} MN/m"' for j in range(AUTO_MIN_TASKS))
+    study = config.loads(
+        SMALL.replace('pad = ["soft", "stiff"]', f"pad = {{ stiffness = [{pads}], loss_factor = 0.25 }}")
+        .replace('damper = ["none", "reference"]\n', "")
+        .replace('outputs = ["receptance", "damper"]', 'outputs = ["receptance"]')
+    )
+    result = runner.run_study(study, tmp_path / "out", progress=False, report=False, workers="auto")
+    assert result.computed == AUTO_MIN_TASKS
+    assert result.executor == "serial"

@@ -65,7 +65,7 @@ from trackdecay.io.cache import SUFFIX, dump_cache, load_cache, sha256_of
 from trackdecay.io.samples import SampleStore
 from trackdecay.model import Track
 from trackdecay.progress import Progress, ProgressBar
-from trackdecay.scaleout import Executor, SerialExecutor, Workers, executor
+from trackdecay.scaleout import AUTO_MIN_SECONDS, Executor, SerialExecutor, Workers, executor
 from trackdecay.study import PAPER_DIMS, REGISTRY, ScenarioGrid, StudySettings, resources
 from trackdecay.study.engine import track_record
 from trackdecay.study.statistics import add_statistics
@@ -614,20 +614,35 @@ def _run_locked(
             results[task.key] = ds
             bar.step(task.label)
         compute = functools.partial(compute_task, title=heading)
+
+        def store(task: Task, ds: xr.Dataset) -> None:
+            nonlocal computed
+            if samples is not None and task.chunk:
+                samples.write(task.key, ds)
+            else:
+                cache[task.key] = _write_cache(ds, cache_path(out, task), task.key)
+            computed += 1
+            results[task.key] = ds
+            bar.step(task.label)
+
+        rest, run_workers, where = todo, workers, "serial"
+        if todo and workers == "auto" and scheduler is None:
+            # one task here first: a local cluster only when the rest is worth its start-up
+            started = time.perf_counter()
+            store(todo[0], compute(todo[0]))
+            seconds = time.perf_counter() - started
+            rest = todo[1:]
+            if seconds * len(rest) < AUTO_MIN_SECONDS:
+                run_workers = 1
+                if notice is not None:
+                    _time_notice([t for t in rest if not t.chunk], out, seconds, notice)
         started = time.perf_counter()
-        with _executor(todo, workers, scheduler) as pool:
-            where = pool.description
-            for i, ds in pool.map_as_completed(compute, todo):
-                task = todo[i]
-                if samples is not None and task.chunk:
-                    samples.write(task.key, ds)
-                else:
-                    cache[task.key] = _write_cache(ds, cache_path(out, task), task.key)
-                computed += 1
-                results[task.key] = ds
-                bar.step(task.label)
+        with _executor(rest, run_workers, scheduler) as pool:
+            where = pool.description if rest else where
+            for i, ds in pool.map_as_completed(compute, rest):
+                store(rest[i], ds)
                 if computed == 1 and notice is not None and where == "serial":
-                    left = [t for t in todo[i + 1 :] if not t.chunk]
+                    left = [t for t in rest[i + 1 :] if not t.chunk]
                     _time_notice(left, out, time.perf_counter() - started, notice)
 
     ds = combine(study, tasks, results, heading)

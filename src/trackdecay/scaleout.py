@@ -20,7 +20,9 @@ task, wherever it runs.
 cluster of that many workers; ``workers = "auto"`` (the command line's default) -> a local
 cluster on every core when there are at least :data:`AUTO_MIN_TASKS` tasks to compute, Dask
 is installed and the machine has more than one core, else serial. A cluster takes seconds
-to start, a small study less than that.
+to start, a small study less than that: :func:`trackdecay.runner.run_study` therefore
+computes one task in its own process first and asks for a cluster only when the rest would
+take :data:`AUTO_MIN_SECONDS` or more there.
 
 Dask (``dask[distributed]``) is an optional extra: ``pip install 'trackdecay[dask]'``.
 """
@@ -37,6 +39,7 @@ from typing import Any, Literal, Protocol, TypeVar
 from trackdecay.errors import UserError
 
 __all__ = [
+    "AUTO_MIN_SECONDS",
     "AUTO_MIN_TASKS",
     "DaskExecutor",
     "Executor",
@@ -52,6 +55,9 @@ R = TypeVar("R")
 Workers = int | Literal["auto"]
 #: Fewest tasks to compute for which ``workers="auto"`` starts a local cluster.
 AUTO_MIN_TASKS = 8
+#: Fewest seconds of serial computing for which ``workers="auto"`` is worth a local cluster
+#: (several times its start-up of a few seconds; measured by ``trackdecay run``).
+AUTO_MIN_SECONDS = 20.0
 #: Seconds to wait for an existing scheduler to answer.
 CONNECT_TIMEOUT = 30
 #: How to install the optional dependencies.

@@ -33,7 +33,7 @@ import time
 from pathlib import Path
 
 from trackdecay.errors import UserError
-from trackdecay.scaleout import AUTO_MIN_TASKS, Workers
+from trackdecay.scaleout import AUTO_MIN_SECONDS, AUTO_MIN_TASKS, Workers
 
 NAME = "run"
 HELP = "run a study file (TOML): grid of tracks -> NetCDF, CSV, figures, HTML report"
@@ -63,7 +63,8 @@ def register(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="worker processes of a local Dask cluster; 1: no cluster, in this process; "
         "auto (default): every core when the study has at least "
-        f"{AUTO_MIN_TASKS} tasks to compute",
+        f"{AUTO_MIN_TASKS} tasks to compute and they would take {AUTO_MIN_SECONDS:g} s or "
+        "more in this process (timed on the first)",
     )
     parser.add_argument(
         "--scheduler",
