@@ -244,7 +244,9 @@ def test_auto_workers_keep_a_quick_grid_in_this_process(tmp_path: Path) -> None:
 
     pads = ", ".join(f'"{60 + 30 * j} MN/m"' for j in range(AUTO_MIN_TASKS))
     study = config.loads(
-        SMALL.replace('pad = ["soft", "stiff"]', f"pad = {{ stiffness = [{pads}], loss_factor = 0.25 }}")
+        SMALL.replace(
+            'pad = ["soft", "stiff"]', f"pad = {{ stiffness = [{pads}], loss_factor = 0.25 }}"
+        )
         .replace('damper = ["none", "reference"]\n', "")
         .replace('outputs = ["receptance", "damper"]', 'outputs = ["receptance"]')
     )

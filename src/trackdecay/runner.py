@@ -39,6 +39,7 @@ import dataclasses
 import functools
 import hashlib
 import json
+import math
 import os
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -83,6 +84,8 @@ CACHE_LAYOUT = 3
 SAMPLES = "samples.zarr"
 #: Variables of every realisation: in results.nc and samples.zarr, not in the CSV tables.
 REALISATION_VARIABLES = ("random_receptance", "random_tdr")
+#: Tasks ``workers="auto"`` computes in this process to time one (the last counts).
+AUTO_TIMED_TASKS = 2
 #: The lock file of a run folder.
 LOCK = ".lock"
 #: A grid whose remaining scenarios take longer than this [s] gets a notice with its time.
@@ -627,11 +630,14 @@ def _run_locked(
 
         rest, run_workers, where = todo, workers, "serial"
         if todo and workers == "auto" and scheduler is None:
-            # one task here first: a local cluster only when the rest is worth its start-up
-            started = time.perf_counter()
-            store(todo[0], compute(todo[0]))
-            seconds = time.perf_counter() - started
-            rest = todo[1:]
+            # two tasks here first (the first also pays the lazy imports): a local cluster
+            # only when the rest is worth its start-up
+            seconds = math.inf
+            for task in todo[:AUTO_TIMED_TASKS]:
+                started = time.perf_counter()
+                store(task, compute(task))
+                seconds = time.perf_counter() - started
+            rest = todo[AUTO_TIMED_TASKS:]
             if seconds * len(rest) < AUTO_MIN_SECONDS:
                 run_workers = 1
                 if notice is not None:
