@@ -26,6 +26,7 @@ from __future__ import annotations
 import contextlib
 import glob
 import os
+import secrets
 import shutil
 import tempfile
 import threading
@@ -132,8 +133,14 @@ def write_report(
     tmp: Path | None = None
     lock: _RunLock | None = None
     try:
-        # made inside the try: a signal right after mkdtemp must still remove it
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+        # named before it is made (not by mkdtemp): a signal at any moment after the folder
+        # exists finds it in ``tmp`` and removes it
+        while tmp is None:
+            tmp = out.parent / f".{out.name}.{secrets.token_hex(6)}.tmp"
+            try:
+                tmp.mkdir(mode=0o700)
+            except FileExistsError:
+                tmp = None
         lock = _RunLock(tmp)
         publish(tmp)  # mkdtemp makes 0700; the report gets the umask's permissions
         for sub in ("tables", "figures", "data"):
@@ -172,13 +179,23 @@ def write_report(
             shutil.rmtree(old, ignore_errors=True)
     except BaseException:
         if tmp is not None:
-            shutil.rmtree(tmp, ignore_errors=True)
+            _remove_tree(tmp)
         raise
     finally:
         if lock is not None:
             lock.release()
         bar.close()
     return written
+
+
+def _remove_tree(folder: Path, attempts: int = 5) -> None:
+    """Remove ``folder`` and all it holds, again if a file appeared in it meanwhile (a
+    figure worker finishing its file while the folder is removed)."""
+    for _ in range(attempts):
+        shutil.rmtree(folder, ignore_errors=True)
+        if not folder.exists():
+            return
+        time.sleep(0.05)
 
 
 #: Figure formats :func:`write_report` can write.
