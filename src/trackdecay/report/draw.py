@@ -205,18 +205,24 @@ def _mn(value: float) -> str:
     return f"{value / 1e6:g} MN/m"
 
 
+def part_label(ds: xr.Dataset, part: str, value: Any, symbol: str | None = None) -> str:
+    """``pad 60 MN/m`` (with ``symbol``: ``k_p = 60 MN/m``) when the grid has the part's
+    stiffness coordinate, else ``pad <label>``; ``part`` is ``"pad"`` or ``"ballast"``."""
+    coord = f"{part}_stiffness"
+    if coord in ds.coords:
+        stiffness = _mn(float(ds[coord].sel({part: value})))
+        return f"{symbol} = {stiffness}" if symbol else f"{part} {stiffness}"
+    return f"{part} {value}"
+
+
 def _pad_label(ds: xr.Dataset, pad: Any) -> str:
     """``pad 60 MN/m`` (or the label) for panel titles and legends."""
-    if "pad_stiffness" in ds.coords:
-        return f"pad {_mn(float(ds.pad_stiffness.sel(pad=pad)))}"
-    return f"pad {pad}"
+    return part_label(ds, "pad", pad)
 
 
 def _ballast_label(ds: xr.Dataset, ballast: Any) -> str:
     """``ballast 40 MN/m`` (or the label) for panel titles and legends."""
-    if "ballast_stiffness" in ds.coords:
-        return f"ballast {_mn(float(ds.ballast_stiffness.sel(ballast=ballast)))}"
-    return f"ballast {ballast}"
+    return part_label(ds, "ballast", ballast)
 
 
 def _bay_index(ds: xr.Dataset, index: int) -> float:

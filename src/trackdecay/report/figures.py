@@ -44,6 +44,7 @@ from trackdecay.report.draw import (
     _tdr_by_support,
     close,
     panel_letter,
+    part_label,
 )
 from trackdecay.study.settings import position_text
 
@@ -142,22 +143,14 @@ def _and(items: Sequence[str]) -> str:
     return ", ".join(items[:-1]) + " and " + items[-1]
 
 
-def _mn(value: float) -> str:
-    return f"{value / 1e6:g} MN/m"
-
-
 def _pad_label(ds: xr.Dataset, pad: Any) -> str:
     """``k_p = 60 MN/m`` (or ``pad <label>``) for captions."""
-    if "pad_stiffness" in ds.coords:
-        return f"k_p = {_mn(float(ds.pad_stiffness.sel(pad=pad)))}"
-    return f"pad {pad}"
+    return part_label(ds, "pad", pad, "k_p")
 
 
 def _ballast_label(ds: xr.Dataset, ballast: Any) -> str:
     """``k_b = 40 MN/m`` (or ``ballast <label>``) for captions."""
-    if "ballast_stiffness" in ds.coords:
-        return f"k_b = {_mn(float(ds.ballast_stiffness.sel(ballast=ballast)))}"
-    return f"ballast {ballast}"
+    return part_label(ds, "ballast", ballast, "k_b")
 
 
 def _count(n: int, noun: str) -> str:
