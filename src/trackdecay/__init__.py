@@ -54,12 +54,9 @@ if TYPE_CHECKING:
         Support,
         Track,
     )
-    from trackdecay.noise.pass_by import (
-        NoiseChange,
-        PassBySettings,
-        RoughnessSpectrum,
-        pass_by_change,
-    )
+    from trackdecay.noise.change import NoiseChange
+    from trackdecay.noise.pass_by import pass_by_change
+    from trackdecay.noise.settings import PassBySettings, RoughnessSpectrum
     from trackdecay.presets import reference_track
     from trackdecay.propagation import Propagation, propagation
     from trackdecay.response import (
@@ -134,16 +131,16 @@ _EXPORTS = {
     "EN15461Result": "trackdecay.en15461",
     "FitResult": "trackdecay.calibration",
     "FractionalZener": "trackdecay.components.elements",
-    "NoiseChange": "trackdecay.noise.pass_by",
+    "NoiseChange": "trackdecay.noise.change",
     "PAD_CLASSES": "trackdecay.components.library",
-    "PassBySettings": "trackdecay.noise.pass_by",
+    "PassBySettings": "trackdecay.noise.settings",
     "PlausibilityWarning": "trackdecay.units",
     "Propagation": "trackdecay.propagation",
     "RAILS": "trackdecay.components.rails",
     "Rail": "trackdecay.model",
     "RailPad": "trackdecay.model",
     "Receptance": "trackdecay.response",
-    "RoughnessSpectrum": "trackdecay.noise.pass_by",
+    "RoughnessSpectrum": "trackdecay.noise.settings",
     "SLEEPERS": "trackdecay.components.library",
     "Sleeper": "trackdecay.model",
     "SleeperReceptance": "trackdecay.components.flexible_sleepers",

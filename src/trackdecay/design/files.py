@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from trackdecay.io.atomic import publish
-from trackdecay.noise.pass_by import VALIDITY
+from trackdecay.noise.change import VALIDITY
 
 if TYPE_CHECKING:
     import pandas as pd  # type: ignore[import-untyped]

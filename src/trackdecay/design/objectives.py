@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 
 from trackdecay import noise
 from trackdecay.bands import Bands
-from trackdecay.noise.pass_by import TreatmentWeights
+from trackdecay.noise.components import TreatmentWeights
 from trackdecay.standards import DEFAULT_LIMITS
 
 #: Score added per unit of constraint violation (a relative shortfall, see

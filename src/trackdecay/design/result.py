@@ -18,7 +18,7 @@ from trackdecay.decay_result import PARTITION_EXTENT_BAYS, POINTS_PER_BAND
 from trackdecay.design.objectives import Aggregate, Objective
 from trackdecay.design.space import DesignBounds
 from trackdecay.model import Damper, Track
-from trackdecay.noise.pass_by import PassBySettings
+from trackdecay.noise.settings import PassBySettings
 
 if TYPE_CHECKING:
     import pandas as pd  # type: ignore[import-untyped]

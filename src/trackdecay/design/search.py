@@ -49,7 +49,8 @@ from trackdecay.design.result import (
 from trackdecay.design.space import LAYOUTS, MAX_STAGES, DesignBounds, DesignSpace, scaled
 from trackdecay.design.stardamp import stardamp_estimate
 from trackdecay.model import Damper, DamperStage, Track
-from trackdecay.noise.pass_by import PassBySettings, TreatmentWeights
+from trackdecay.noise.components import TreatmentWeights
+from trackdecay.noise.settings import PassBySettings
 from trackdecay.presets import RAIL_DAMPER
 from trackdecay.response import Position, resolve_position
 

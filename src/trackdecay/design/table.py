@@ -64,7 +64,7 @@ from trackdecay.design.space import (
 )
 from trackdecay.errors import UserError
 from trackdecay.model import MAX_LOSS_FACTOR
-from trackdecay.noise.pass_by import PassBySettings
+from trackdecay.noise.settings import PassBySettings
 from trackdecay.response import Position
 
 KEYS = (

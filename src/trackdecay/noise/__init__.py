@@ -7,10 +7,15 @@
   change when a treatment changes only the track part.
 - :mod:`~trackdecay.noise.cnossos_tables` (data): the CNOSSOS-EU railway tables, Directive
   (EU) 2015/996 Annex II as amended by (EU) 2021/1226, cited table by table.
-- :mod:`~trackdecay.noise.pass_by` (layer 2): :func:`pass_by_change` and its result
-  :class:`NoiseChange`; :class:`PassBySettings` (vehicle, track, roughness) and the
-  rolling noise they give without treatment, :class:`RollingNoise`, computed once for many
-  treatments (damper design).
+- :mod:`~trackdecay.noise.settings` (layer 2): :class:`PassBySettings` (vehicle, track,
+  roughness, model choices) and :class:`RoughnessSpectrum`, checked against the CNOSSOS-EU
+  tables.
+- :mod:`~trackdecay.noise.components` (layer 2): the rolling noise the settings give without
+  treatment, :func:`rolling_noise` / :class:`RollingNoise`, computed once for many
+  treatments, and :class:`TreatmentWeights` (damper design).
+- :mod:`~trackdecay.noise.change` (layer 2): the result :class:`NoiseChange`.
+- :mod:`~trackdecay.noise.pass_by` (layer 2): :func:`pass_by_change`, one call from decay
+  rates to the :class:`NoiseChange`.
 - :mod:`~trackdecay.noise.plot` (layer 3): the component and change figures
   (``NoiseChange.plot()``).
 """
@@ -22,16 +27,11 @@ from typing import TYPE_CHECKING
 from trackdecay import _lazy
 
 if TYPE_CHECKING:
-    from trackdecay.noise.pass_by import (
-        NoiseChange,
-        PassBySettings,
-        RollingNoise,
-        RoughnessSpectrum,
-        TreatmentWeights,
-        pass_by_change,
-        rolling_noise,
-    )
+    from trackdecay.noise.change import NoiseChange
+    from trackdecay.noise.components import RollingNoise, TreatmentWeights, rolling_noise
+    from trackdecay.noise.pass_by import pass_by_change
     from trackdecay.noise.rail import a_weighted_change, level_change
+    from trackdecay.noise.settings import PassBySettings, RoughnessSpectrum
 
 __all__ = [
     "NoiseChange",
@@ -47,15 +47,15 @@ __all__ = [
 
 #: Exported name -> the module that defines it, imported on first use (:mod:`trackdecay._lazy`).
 _EXPORTS = {
-    "NoiseChange": "trackdecay.noise.pass_by",
-    "PassBySettings": "trackdecay.noise.pass_by",
-    "RollingNoise": "trackdecay.noise.pass_by",
-    "RoughnessSpectrum": "trackdecay.noise.pass_by",
-    "TreatmentWeights": "trackdecay.noise.pass_by",
+    "NoiseChange": "trackdecay.noise.change",
+    "PassBySettings": "trackdecay.noise.settings",
+    "RollingNoise": "trackdecay.noise.components",
+    "RoughnessSpectrum": "trackdecay.noise.settings",
+    "TreatmentWeights": "trackdecay.noise.components",
     "a_weighted_change": "trackdecay.noise.rail",
     "level_change": "trackdecay.noise.rail",
     "pass_by_change": "trackdecay.noise.pass_by",
-    "rolling_noise": "trackdecay.noise.pass_by",
+    "rolling_noise": "trackdecay.noise.components",
 }
 
 if not TYPE_CHECKING:  # type checkers see the imports above

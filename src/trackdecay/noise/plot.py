@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from trackdecay.noise.pass_by import NoiseChange
+    from trackdecay.noise.change import NoiseChange
 
 
 def _band_axis(ax: Axes, result: NoiseChange) -> None:
