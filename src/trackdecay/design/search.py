@@ -498,64 +498,21 @@ def design_damper(
     DesignResult
     """
     track_set = _as_tuple(tracks)
-    budgets = np.atleast_1d(np.asarray(mass_budget, dtype=np.float64))
-    if budgets.ndim != 1 or budgets.size == 0 or budgets.size > MAX_BUDGETS:
-        raise ValueError(f"mass_budget must hold 1 to {MAX_BUDGETS} budgets, got {budgets.size}")
-    if not np.all(np.isfinite(budgets)) or np.any(budgets <= 0):
-        raise ValueError(f"mass_budget must be > 0 kg per bay, got {budgets.tolist()}")
-    if np.unique(budgets).size != budgets.size:
-        raise ValueError(f"mass_budget repeats a budget: {budgets.tolist()}")
-    budgets = np.sort(budgets)
-    if layout not in LAYOUTS:
-        raise ValueError(f"layout must be one of {LAYOUTS}, got {layout!r}")
-    if isinstance(stages, bool) or stages not in range(1, MAX_STAGES + 1):
-        raise ValueError(f"stages must be an integer in [1, {MAX_STAGES}], got {stages!r}")
-    if isinstance(objective, str):
-        if objective not in OBJECTIVES:
-            raise ValueError(f"objective must be one of {tuple(OBJECTIVES)}, got {objective!r}")
-        objective = OBJECTIVES[objective]
-    if aggregate not in AGGREGATES:
-        raise ValueError(f"aggregate must be one of {tuple(AGGREGATES)}, got {aggregate!r}")
+    budgets = _budgets(mass_budget)
+    objective = _check_choices(layout, stages, objective, aggregate)
     bounds = bounds or DesignBounds()
     search = search or SearchSettings()
     settings = settings or TdrSettings()
-    bands = bands or third_octave_bands(100, 2000)
-    if bands.nominal[0] < 50 or bands.nominal[-1] > 5000:
-        raise ValueError(
-            f"bands must lie within 50-5000 Hz, got {bands.nominal[0]:g}-{bands.nominal[-1]:g} Hz"
-        )
-    if objective.name == "least_mass" and not objectives_module.has_iso3095_limit(bands):
-        raise ValueError("least_mass needs a design band with an EN ISO 3095 limit (250-5000 Hz)")
-    target = np.ones(len(bands), dtype=bool)
-    if target_bands is not None:
-        wanted = np.atleast_1d(np.asarray(target_bands, dtype=np.float64))
-        target = np.isin(bands.nominal, wanted)
-        if not np.all(np.isin(wanted, bands.nominal)) or not target.any():
-            raise ValueError(
-                f"target_bands {wanted.tolist()} must be nominal frequencies of the design bands"
-            )
-    spectrum = None
-    if rail_vibration_level is not None:
-        spectrum = np.asarray(rail_vibration_level, dtype=np.float64)
-        if spectrum.shape != (len(bands),) or not np.all(np.isfinite(spectrum)):
-            raise ValueError(
-                f"rail_vibration_level must be finite with shape ({len(bands)},), got "
-                f"{spectrum.shape}"
-            )
+    bands = _design_bands(bands or third_octave_bands(100, 2000), objective)
+    target = _target(bands, target_bands)
+    spectrum = _spectrum(rail_vibration_level, bands)
     if not force_positions:
         raise ValueError("force_positions must hold at least one position")
     weights = _pass_by_weights(pass_by, bands)
     labels = tuple(resolve_position(track_set[0], p)[1] for p in force_positions)
     dampers_per_bay = _positions_of(track_set)
     if bounds.position is not None:
-        for track in track_set:
-            n = len(track.damper_positions or ()) if track.has_dampers else track.bays_per_period
-            if n != 1:
-                raise ValueError(
-                    f"a searched damper position needs one damper per period; a track has {n}"
-                )
-            for end in bounds.position:
-                with_damper(track, RAIL_DAMPER, end)  # raises if outside the period / on a support
+        _check_searched_position(track_set, bounds.position)
     engine = _Engine(
         tracks=track_set,
         positions=tuple(force_positions),
@@ -576,6 +533,139 @@ def design_damper(
     reference_result = None
     if reference is not None:
         reference_result = engine.evaluate(reference, None, float(budgets[-1]))
+    designs = _design_each_budget(engine, budgets, reference, progress, sensitivity)
+    return _result(engine, designs, labels, reference_result, _pass_by_settings(pass_by))
+
+
+def _result(
+    engine: _Engine,
+    designs: tuple[Design, ...],
+    labels: tuple[str, ...],
+    reference: Evaluated | None,
+    pass_by: PassBySettings,
+) -> DesignResult:
+    """The designs with everything they were judged on (``engine``'s tracks, bands and
+    settings), the bare tracks' decay rates and the reference damper's evaluation."""
+    return DesignResult(
+        designs=designs,
+        tracks=engine.tracks,
+        track_labels=tuple(t.name or f"track {i + 1}" for i, t in enumerate(engine.tracks)),
+        force_positions=labels,
+        bands=engine.bands,
+        objective=engine.objective,
+        aggregate=engine.aggregate,
+        tdr_without=engine.without_final,
+        reference=reference,
+        stages=engine.stages,
+        layout=engine.layout,
+        bounds=engine.bounds,
+        seed=engine.seed,
+        search=engine.search,
+        settings=engine.settings,
+        rail_vibration_level=engine.spectrum,
+        target_bands=tuple(float(b) for b in engine.bands.nominal[engine.target]),
+        without_feasible=engine.without_feasible(),
+        pass_by=pass_by,
+    )
+
+
+def _budgets(mass_budget: float | Sequence[float]) -> NDArray[np.float64]:
+    """The mass budgets [kg per bay], checked (1 to ``MAX_BUDGETS``, > 0, distinct), sorted.
+
+    Returns
+    -------
+    ndarray of float, shape (n_budget,)
+    """
+    budgets = np.atleast_1d(np.asarray(mass_budget, dtype=np.float64))
+    if budgets.ndim != 1 or budgets.size == 0 or budgets.size > MAX_BUDGETS:
+        raise ValueError(f"mass_budget must hold 1 to {MAX_BUDGETS} budgets, got {budgets.size}")
+    if not np.all(np.isfinite(budgets)) or np.any(budgets <= 0):
+        raise ValueError(f"mass_budget must be > 0 kg per bay, got {budgets.tolist()}")
+    if np.unique(budgets).size != budgets.size:
+        raise ValueError(f"mass_budget repeats a budget: {budgets.tolist()}")
+    return np.sort(budgets)
+
+
+def _check_choices(
+    layout: str, stages: int, objective: str | Objective, aggregate: str
+) -> Objective:
+    """The named choices of a design checked against their tables; the objective resolved."""
+    if layout not in LAYOUTS:
+        raise ValueError(f"layout must be one of {LAYOUTS}, got {layout!r}")
+    if isinstance(stages, bool) or stages not in range(1, MAX_STAGES + 1):
+        raise ValueError(f"stages must be an integer in [1, {MAX_STAGES}], got {stages!r}")
+    if isinstance(objective, str):
+        if objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {tuple(OBJECTIVES)}, got {objective!r}")
+        objective = OBJECTIVES[objective]
+    if aggregate not in AGGREGATES:
+        raise ValueError(f"aggregate must be one of {tuple(AGGREGATES)}, got {aggregate!r}")
+    return objective
+
+
+def _design_bands(bands: Bands, objective: Objective) -> Bands:
+    """``bands`` if they lie within 50-5000 Hz and suit ``objective`` (else ``ValueError``)."""
+    if bands.nominal[0] < 50 or bands.nominal[-1] > 5000:
+        raise ValueError(
+            f"bands must lie within 50-5000 Hz, got {bands.nominal[0]:g}-{bands.nominal[-1]:g} Hz"
+        )
+    if objective.name == "least_mass" and not objectives_module.has_iso3095_limit(bands):
+        raise ValueError("least_mass needs a design band with an EN ISO 3095 limit (250-5000 Hz)")
+    return bands
+
+
+def _target(bands: Bands, target_bands: ArrayLike | None) -> NDArray[np.bool_]:
+    """Which design bands ``tdr_gain`` averages: ``target_bands`` [Hz] (default all).
+
+    Returns
+    -------
+    ndarray of bool, shape (n_band,)
+    """
+    target = np.ones(len(bands), dtype=bool)
+    if target_bands is not None:
+        wanted = np.atleast_1d(np.asarray(target_bands, dtype=np.float64))
+        target = np.isin(bands.nominal, wanted)
+        if not np.all(np.isin(wanted, bands.nominal)) or not target.any():
+            raise ValueError(
+                f"target_bands {wanted.tolist()} must be nominal frequencies of the design bands"
+            )
+    return target
+
+
+def _spectrum(rail_vibration_level: ArrayLike | None, bands: Bands) -> NDArray[np.float64] | None:
+    """The rail vibration level without dampers [dB], shape (n_band,), checked; or ``None``."""
+    if rail_vibration_level is None:
+        return None
+    spectrum = np.asarray(rail_vibration_level, dtype=np.float64)
+    if spectrum.shape != (len(bands),) or not np.all(np.isfinite(spectrum)):
+        raise ValueError(
+            f"rail_vibration_level must be finite with shape ({len(bands)},), got {spectrum.shape}"
+        )
+    return spectrum
+
+
+def _check_searched_position(tracks: Sequence[Track], ends: tuple[float, float]) -> None:
+    """A searched damper position needs one damper per period, and both ends of its range
+    [m] must be a damper position of every track (else ``ValueError``)."""
+    for track in tracks:
+        n = len(track.damper_positions or ()) if track.has_dampers else track.bays_per_period
+        if n != 1:
+            raise ValueError(
+                f"a searched damper position needs one damper per period; a track has {n}"
+            )
+        for end in ends:
+            with_damper(track, RAIL_DAMPER, end)  # raises if outside the period / on a support
+
+
+def _design_each_budget(
+    engine: _Engine,
+    budgets: NDArray[np.float64],
+    reference: Damper | None,
+    progress: bool | ProgressCallback,
+    sensitivity: bool,
+) -> tuple[Design, ...]:
+    """One design per budget, in increasing order (each starts from the one before), with a
+    progress bar or callback."""
     report, bar = _progress(progress, budgets.size)
     designs: list[Design] = []
     try:
@@ -587,27 +677,7 @@ def design_damper(
     finally:
         if bar is not None:
             bar.close()
-    return DesignResult(
-        designs=tuple(designs),
-        tracks=track_set,
-        track_labels=tuple(t.name or f"track {i + 1}" for i, t in enumerate(track_set)),
-        force_positions=labels,
-        bands=bands,
-        objective=objective,
-        aggregate=AGGREGATES[aggregate],
-        tdr_without=engine.without_final,
-        reference=reference_result,
-        stages=stages,
-        layout=layout,
-        bounds=bounds,
-        seed=seed,
-        search=search,
-        settings=settings,
-        rail_vibration_level=spectrum,
-        target_bands=tuple(float(b) for b in bands.nominal[target]),
-        without_feasible=engine.without_feasible(),
-        pass_by=_pass_by_settings(pass_by),
-    )
+    return tuple(designs)
 
 
 def _pass_by_settings(pass_by: PassBySettings | Mapping[str, Any] | None) -> PassBySettings:
