@@ -44,7 +44,7 @@ from trackdecay.calibration.residuals import spectrum_weight
 from trackdecay.calibration.settings import FitSettings
 from trackdecay.errors import UserError
 from trackdecay.model import Track
-from trackdecay.response import Position
+from trackdecay.response import NAMED_POSITIONS, Position
 
 FIT_KEYS = (
     "free",
@@ -185,13 +185,13 @@ def _frequency_pair(pair: object, where: str) -> tuple[float, float]:
 
 
 def _position(value: object, where: str) -> Position:
-    if value in ("midspan", "above_sleeper"):
+    if value in NAMED_POSITIONS:
         return value
     kind = config.Kind("m", "distance from a support", '"136 mm"', -math.inf)
     try:
         return config.parse_quantity(value, where, kind)
     except UserError as exc:
-        raise UserError(f"{exc}, or 'midspan', 'above_sleeper'") from None
+        raise UserError(f"{exc}, or {', '.join(map(repr, NAMED_POSITIONS))}") from None
 
 
 def parse_fit_table(table: object, source: str = "") -> FitOptions:

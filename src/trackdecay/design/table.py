@@ -65,7 +65,7 @@ from trackdecay.design.space import (
 from trackdecay.errors import UserError
 from trackdecay.model import MAX_LOSS_FACTOR
 from trackdecay.noise.settings import PassBySettings
-from trackdecay.response import Position
+from trackdecay.response import NAMED_POSITIONS, Position
 
 KEYS = (
     "mass",
@@ -91,7 +91,6 @@ SEARCH_KEYS = ("population", "generations", "tolerance", "points_per_band", "pol
 MAX_BUDGET = 100.0
 #: Design bands allowed [Hz].
 BAND_RANGE = (50.0, 5000.0)
-NAMED_POSITIONS = ("midspan", "above_sleeper")
 BUDGET = Kind("kg", "mass per sleeper bay", '"7.164 kg"', 0.0, MAX_BUDGET)
 LOSS = Kind("", "loss factor", "0.35", 0.0, MAX_LOSS_FACTOR)
 FRACTION = Kind("", "fraction", '"5 %"', 0.0, 1.0)
@@ -197,11 +196,12 @@ def _bands(value: object, where: str) -> tuple[float, float]:
 
 def _position(item: object, where: str) -> Position:
     if isinstance(item, str) and item in NAMED_POSITIONS:
-        return item  # type: ignore[return-value]
+        return item
     if isinstance(item, str) and not any(ch.isdigit() for ch in item):
         raise UserError(
-            f"{where} = {item!r} is not accepted; accepted: 'midspan', 'above_sleeper' or a "
-            'distance from a support such as "136 mm"'
+            f"{where} = {item!r} is not accepted; accepted: "
+            f"{', '.join(map(repr, NAMED_POSITIONS))} or a distance from a support such as "
+            '"136 mm"'
         )
     return parse_quantity(item, where, Kind("m", "distance from a support", '"136 mm"', -math.inf))
 
