@@ -49,6 +49,7 @@ LOWER_LAYERS = (
     "noise/rolling.py",
     "noise/settings.py",
     "periodic.py",
+    "positions.py",
     "presets.py",
     "propagation.py",
     "response.py",

@@ -22,23 +22,20 @@ import functools
 import math
 import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal, get_args
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from trackdecay import periodic, truncated
 from trackdecay.model import Track
+from trackdecay.positions import BAY_FRACTION, NAMED_POSITIONS, NamedPosition
 
 if TYPE_CHECKING:
     import pandas as pd  # type: ignore[import-untyped]
     import xarray as xr
     from matplotlib.axes import Axes
 
-#: A position with a name of its own: mid-span between two supports, or above a support.
-NamedPosition = Literal["midspan", "above_sleeper"]
-#: The named positions, in this order wherever the package lists them.
-NAMED_POSITIONS: tuple[NamedPosition, ...] = get_args(NamedPosition)
 #: A force or response position: a name, or a distance from a support [m].
 Position = NamedPosition | float
 Method = Literal["truncated", "periodic"] | None
@@ -294,20 +291,15 @@ def resolve_position(track: Track, position: Position) -> tuple[float, str]:
     Raises ``ValueError`` for an unknown name or a distance that is not finite or lies beyond
     :data:`POSITION_LIMIT`.
     """
+    named = ", ".join(map(repr, NAMED_POSITIONS))
     if isinstance(position, str):
-        if position == "midspan":
-            return 0.5 * track.sleeper_bay, "midspan"
-        if position == "above_sleeper":
-            return 0.0, "above_sleeper"
-        raise ValueError(
-            f"position must be 'midspan', 'above_sleeper' or a distance in m, got {position!r}"
-        )
+        if position in BAY_FRACTION:
+            return BAY_FRACTION[position] * track.sleeper_bay, position
+        raise ValueError(f"position must be {named} or a distance in m, got {position!r}")
     try:
         x = float(position)
     except (TypeError, ValueError):
-        raise ValueError(
-            f"position must be 'midspan', 'above_sleeper' or a distance in m, got {position!r}"
-        ) from None
+        raise ValueError(f"position must be {named} or a distance in m, got {position!r}") from None
     return check_distance("position", x), f"{x:g} m"
 
 

@@ -1,14 +1,24 @@
 """Constants of the model that the parser shows (choices, defaults), written out here so that
 building the parser (``trackdecay --help``) imports neither numpy nor the model.
 
-Each one is a copy: ``tests/test_startup.py`` checks it against the module that owns it
-(named in its comment), so that the two cannot drift apart.
+The named positions are imported from their home, :mod:`trackdecay.positions`, which imports
+nothing heavy. Each other one is a copy of a constant of a module that imports numpy:
+``tests/test_startup.py`` checks it against the module that owns it (named in its comment), so
+that the two cannot drift apart.
 """
 
-from typing import Literal
+from trackdecay.positions import NAMED_POSITIONS as POSITIONS
 
-#: :data:`trackdecay.response.NAMED_POSITIONS`.
-POSITIONS: tuple[Literal["midspan", "above_sleeper"], ...] = ("midspan", "above_sleeper")
+__all__ = [
+    "AGGREGATES",
+    "LAYOUTS",
+    "MAX_STAGES",
+    "OBJECTIVES",
+    "PARTITION_EXTENT_BAYS",
+    "POINTS_PER_BAND",
+    "POSITIONS",
+]
+
 #: :data:`trackdecay.decay_result.POINTS_PER_BAND`.
 POINTS_PER_BAND = 64
 #: :data:`trackdecay.decay_result.PARTITION_EXTENT_BAYS`.
