@@ -56,7 +56,7 @@ def _rates(
     return nominal, rate
 
 
-def band_positions(nominal: NDArray[np.float64], name: str) -> NDArray[np.intp]:
+def _band_positions(nominal: NDArray[np.float64], name: str) -> NDArray[np.intp]:
     """Indices of the nominal bands ``nominal`` [Hz] in :data:`BANDS`, shape (n,), increasing."""
     known = np.asarray(tables.FREQUENCY_BANDS, dtype=np.float64)
     index = np.empty(nominal.size, dtype=np.intp)
@@ -87,7 +87,7 @@ def paired_rates(
             f"tdr_without and tdr_with must have the same bands, got {nominal_without.size} "
             f"and {nominal_with.size} bands ({_span(nominal_without)} and {_span(nominal_with)})"
         )
-    band_positions(nominal_without, "tdr_without")
+    _band_positions(nominal_without, "tdr_without")
     rail_noise.level_change(rate_without, rate_with)  # ValueError if <= 0
     return nominal_without, rate_without, rate_with
 
@@ -182,7 +182,7 @@ class RollingNoise:
         NoiseChange
         """
         nominal, rate_without, rate_with = paired_rates(tdr_without, tdr_with, band)
-        index = band_positions(nominal, "tdr_without")
+        index = _band_positions(nominal, "tdr_without")
         share = self._share(index.size)
         s = self.settings
         frequency = BANDS.centre
@@ -246,7 +246,7 @@ class RollingNoise:
         nominal = np.atleast_1d(np.asarray(band, dtype=np.float64))
         if nominal.ndim != 1 or nominal.size == 0:
             raise ValueError("band must be a non-empty 1-D array of band centres [Hz]")
-        index = band_positions(nominal, "band")
+        index = _band_positions(nominal, "band")
         share = self._share(index.size)
         treated = np.zeros(BANDS.centre.size, dtype=bool)
         treated[index] = True
