@@ -9,7 +9,8 @@ STARDAMP-style estimate beside the full model and a sensitivity table.
 Modules: :mod:`~trackdecay.design.optimiser` (seeded global search and local polish, generic),
 :mod:`~trackdecay.design.space` (variables and bounds), :mod:`~trackdecay.design.objectives`
 (the objectives table), :mod:`~trackdecay.design.stardamp` (the quick estimate),
-:mod:`~trackdecay.design.search` (the engine), :mod:`~trackdecay.design.result`,
+:mod:`~trackdecay.design.inputs` (the arguments checked), :mod:`~trackdecay.design.search`
+(the engine), :mod:`~trackdecay.design.result`,
 :mod:`~trackdecay.design.files` and :mod:`~trackdecay.design.plotting` (outputs).
 """
 

@@ -51,9 +51,9 @@ from trackdecay.bands import NOMINAL, Bands, third_octave_bands
 from trackdecay.config import FREQUENCY, LENGTH, STIFFNESS, Kind, parse_quantity
 from trackdecay.config.pass_by import KEYS as PASS_BY_KEYS
 from trackdecay.config.pass_by import build_pass_by, parse_pass_by
+from trackdecay.design.inputs import MAX_BUDGETS
 from trackdecay.design.objectives import AGGREGATES, DEFAULT_OBJECTIVE, OBJECTIVES
 from trackdecay.design.result import SearchSettings
-from trackdecay.design.search import MAX_BUDGETS
 from trackdecay.design.space import (
     DEFAULT_LOSS_FACTOR,
     DEFAULT_MIN_MASS_FRACTION,
