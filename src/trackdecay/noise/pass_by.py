@@ -152,7 +152,7 @@ def pass_by_change(
         rail_roughness=rail_roughness,
         wheel_roughness=wheel_roughness,
         wheel_load=wheel_load,
-        rail_share=cast("float | tuple[float, ...]", rail_share),  # normalised there
+        rail_share=cast("float | tuple[float, ...]", rail_share),  # PassBySettings checks it
         axles_per_metre=axles_per_metre,
         superstructure=superstructure,
         interpolation=interpolation,
