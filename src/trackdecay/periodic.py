@@ -1426,11 +1426,10 @@ def _grid_values(
     written to ``out`` (n_points, 2, n_w).
 
     Along a run ``t_i = t_0 + i step`` the right-going amplitude of mode ``m`` (sources at or
-    left of ``t_i``) is ``A_i = q^(i - e) A_e`` between the points ``e`` where sources enter
-    (``A_e = q^(e - e') A_e' + (sources entering)``), and the left-going one likewise towards
-    ``-x``, ``q = exp(-gamma_m step)``: the powers ``q^j`` once per run (every ``|q| <= 1``:
-    nothing grows), an exponential only where a source enters, and one product per mode,
-    direction and stretch between entries.
+    left of ``t_i``) obeys ``A_i = q A_(i-1) + (sources passed)`` and the left-going one
+    ``B_i = q B_(i+1) + (sources passed)``, ``q = exp(-gamma_m step)``: one product per point
+    and direction, an exponential only where a source enters, and every factor ``|q| <= 1``
+    (nothing grows). The work arrays stay small (two waves, two modes).
 
     Parameters
     ----------
@@ -1444,14 +1443,8 @@ def _grid_values(
     left_going = np.ones(src.size, dtype=bool)
     left_going[0] = False  # x = 0: the incoming right-going wave only
     n_w = tables.gamma.shape[-1]
-    longest = max(t.size for _, t in grid)
-    # q^j, j = 0 .. longest - 1, per mode: (longest, 2 modes, 1, n)
-    powers = np.empty((longest, 2, 1, n_w), dtype=np.complex128)
-    powers[0] = 1
-    if longest > 1:
-        powers[1:] = np.exp(-tables.gamma * step)[:, None, :]
-        np.cumprod(powers, axis=0, out=powers)
-    work = np.empty((longest, 2, n_w), dtype=np.complex128)
+    q = np.exp(-tables.gamma * step)[:, None, :]  # (2 modes, 1, n)
+    points = out
     row = 0
     for _, t in grid:
         split = np.searchsorted(t, src, side="left")  # first point at or beyond each source
@@ -1468,28 +1461,21 @@ def _grid_values(
         inject_l: dict[int, ComplexArray] = {}
         for k, (c, i) in enumerate(enter_l):
             inject_l[i] = inject_l.get(i, 0) + decay[len(enter_r) + k][:, None, :] * coef[c]
-        points = out[row : row + t.size]
-        points[...] = 0
-        # right-going: stretches [e, next entry) ascending; left-going: (next entry, e]
-        # descending (a reversed view, so that index j of the stretch is q^j)
-        for inject, ahead in ((inject_r, True), (inject_l, False)):
-            entries = sorted(inject, reverse=not ahead)
-            amp: ComplexArray | None = None
-            for u, e in enumerate(entries):
-                if amp is None:
-                    amp = np.asarray(inject[e], dtype=np.complex128)
-                else:
-                    amp = amp * powers[abs(e - entries[u - 1])] + inject[e]
-                if ahead:
-                    stop = entries[u + 1] if u + 1 < len(entries) else t.size
-                    stretch = points[e:stop]
-                else:
-                    stop = entries[u + 1] if u + 1 < len(entries) else -1
-                    stretch = points[e : (stop if stop >= 0 else None) : -1]
-                size = stretch.shape[0]
-                for m in range(2):
-                    np.multiply(powers[:size, m], amp[m], out=work[:size])
-                    stretch += work[:size]
+        amp = np.zeros((2, 2, n_w), dtype=np.complex128)
+        for i in range(t.size):
+            if i:
+                amp *= q
+            if i in inject_r:
+                amp += inject_r[i]
+            np.add(amp[0], amp[1], out=points[row + i])
+        amp = np.zeros((2, 2, n_w), dtype=np.complex128)
+        for i in range(t.size - 1, -1, -1):
+            if i < t.size - 1:
+                amp *= q
+            if i in inject_l:
+                amp += inject_l[i]
+            points[row + i] += amp[0]
+            points[row + i] += amp[1]
         row += t.size
 
 
