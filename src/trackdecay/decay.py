@@ -288,16 +288,22 @@ def floquet_partition_power(
     lam = np.asarray(multipliers, dtype=np.complex128)
     if a.ndim != 3 or a.shape[2] != 2 or lam.shape != (a.shape[0], 2):
         raise ValueError("amplitudes must be (n_freq, n_per, 2) and multipliers (n_freq, 2)")
-    log_lam = np.log(lam)
+    # ln(lambda) from ln|lambda| and the angle (a real logarithm: far cheaper than the complex
+    # one, and the same value to rounding)
+    modulus = np.abs(lam)
+    log_modulus = np.log(modulus, out=modulus)
+    angle = np.angle(lam)
     # H_kl = sum_j a_jk conj(a_jl), on views with the frequency last (no copy of a)
     x, y = np.moveaxis(a[:, :, 0], 0, -1), np.moveaxis(a[:, :, 1], 0, -1)  # (n_per, n_freq)
     h00 = np.einsum("jf,jf->f", x.real, x.real) + np.einsum("jf,jf->f", x.imag, x.imag)
     h11 = np.einsum("jf,jf->f", y.real, y.real) + np.einsum("jf,jf->f", y.imag, y.imag)
     h01 = np.einsum("jf,jf->f", x, np.conj(y))
     g = [
-        geometric_sum(2 * log_lam[:, 0].real, n_periods).real,
-        geometric_sum(2 * log_lam[:, 1].real, n_periods).real,
-        geometric_sum(log_lam[:, 0] + np.conj(log_lam[:, 1]), n_periods),
+        geometric_sum(2 * log_modulus[:, 0], n_periods).real,
+        geometric_sum(2 * log_modulus[:, 1], n_periods).real,
+        geometric_sum(
+            (log_modulus[:, 0] + log_modulus[:, 1]) + 1j * (angle[:, 0] - angle[:, 1]), n_periods
+        ),
     ]
     total = h00 * g[0].real + h11 * g[1].real + 2 * np.real(h01 * g[2])
     return np.asarray(total, dtype=np.float64)
