@@ -646,8 +646,9 @@ def _wave_eig(rail: RailProperties, cell: _WaveCell) -> tuple[ComplexArray, Comp
     lam = np.concatenate([lam_r, 1 / lam_r])  # (4, n)
     vec, doubtful = _wave_vectors(s, lam_r)  # (4, 4 waves, n), (2 pairs, n)
     for w in range(4):
-        size2 = _abs2(vec[0, w]) + _abs2(vec[1, w]) + _abs2(vec[2, w]) + _abs2(vec[3, w])
-        vec[:, w] *= 1 / np.sqrt(np.where(size2 > 0, size2, 1.0))
+        column = vec[:, w]  # (4 components, n)
+        size2 = np.sum(_abs2(column), axis=0)
+        column *= 1 / np.sqrt(np.where(size2 > 0, size2, 1.0))
 
     # a mode that radiates nothing (C_m = 0: beta1 at the cut-off of a lossless rail) keeps
     # its free waves as a Floquet pair, with multipliers exp(-+gamma_m P)
@@ -791,21 +792,22 @@ def _wave_tables(
     for w in range(2):
         a[:, 2 + w] *= lam[w]  # 1 / lambda_L = lambda_R of the partner, |lambda_R| <= 1
         d[:, w] *= lam[w]
-    for w in range(4):
-        # incident displacement at the attachments, then their forces F = -Y u_inc
-        u_inc = [
-            cell.to_left[j, 0] * a[0, w]
-            + cell.to_left[j, 1] * a[1, w]
-            + cell.to_right[j, 0] * d[0, w]
-            + cell.to_right[j, 1] * d[1, w]
-            for j in range(n_att)
-        ]
-        for j in range(n_att):
-            force = cell.admittance[j, 0] * u_inc[0]
-            for k in range(1, n_att):
-                force += cell.admittance[j, k] * u_inc[k]
-            sources[2 + j, 0, w] = -cell.radiation[0] * force  # C_m F_j
-            sources[2 + j, 1, w] = -cell.radiation[1] * force
+    # incident displacement at the attachments, then their forces F = -Y u_inc (the four
+    # waves at once: (4 waves, n) arrays)
+    u_inc = [
+        cell.to_left[j, 0] * a[0]
+        + cell.to_left[j, 1] * a[1]
+        + cell.to_right[j, 0] * d[0]
+        + cell.to_right[j, 1] * d[1]
+        for j in range(n_att)
+    ]
+    outward = -cell.radiation  # (2, n)
+    for j in range(n_att):
+        force = cell.admittance[j, 0] * u_inc[0]
+        for k in range(1, n_att):
+            force += cell.admittance[j, k] * u_inc[k]
+        np.multiply(outward[0], force, out=sources[2 + j, 0])  # C_m F_j
+        np.multiply(outward[1], force, out=sources[2 + j, 1])
     return _WaveTables(rows, cell.gamma, cell.radiation, sources, cell.decays)
 
 
@@ -1172,9 +1174,9 @@ def point_response(solution: FloquetSolution, force_position: float) -> PointRes
     if xi != 0:
         # growth of the most attenuated wave from its normalisation point to the force
         fraction = max(xi, solution.period - xi) / solution.period
-        modulus = np.maximum(np.abs(solution.multipliers[:, :2]), np.finfo(float).tiny)
-        growth = np.min(modulus, axis=-1) ** -fraction
-        rows = np.flatnonzero(growth > TRANSPORT_LIMIT)
+        # |lambda|^-fraction > TRANSPORT_LIMIT  <=>  |lambda| < TRANSPORT_LIMIT^(-1 / fraction)
+        smallest = np.min(np.abs(solution.multipliers[:, :2]), axis=-1)
+        rows = np.flatnonzero(smallest < TRANSPORT_LIMIT ** (-1 / fraction))
         if rows.size:
             omega, stiffness = _take(solution, rows)
             local = solve_floquet(
