@@ -540,7 +540,9 @@ def _quartic(s: ComplexArray) -> tuple[ComplexArray, ...]:
     return p0, p1, p2, p3, p4
 
 
-def _wave_vectors(s: ComplexArray, lam_r: ComplexArray) -> tuple[ComplexArray, BoolArray]:
+def _wave_vectors(
+    s: ComplexArray, lam_r: ComplexArray, radiation: ComplexArray
+) -> tuple[ComplexArray, BoolArray]:
     """Port vectors of the four waves of the two pairs ``lambda_j, 1 / lambda_j``
     (``lam_r`` (2, n), ``|lambda_j| <= 1``), shape (4 components, 4 waves, n), and the pairs
     where they are doubtful, shape (2, n).
@@ -552,55 +554,82 @@ def _wave_vectors(s: ComplexArray, lam_r: ComplexArray) -> tuple[ComplexArray, B
     construction and the ``a`` equations to the extent that ``R`` is singular: doubtful
     where ``|det R| > RESIDUAL_TOLERANCE |R|^2`` (which a vanishing ``R``, a double
     multiplier, fails too: its rounding noise has ``|det R| ~ |R|^2``) or where ``D`` is
-    singular (a wave that passes the cell unscattered). The partner wave
-    (``1 / lam``) solves the same conditions in the cell seen from the other side
-    (``a <-> b``). The four are computed at once: variant ``k`` is (pair ``k // 2``,
-    mirrored ``k % 2``), each on per-frequency arrays (small work arrays).
+    singular (a wave that passes the cell unscattered).
+
+    The partner wave (``1 / lam``) follows from the left null vector ``y_a`` of the same
+    ``R`` (its larger column) by reciprocity. With ``K = [[0, C^-1], [C^-1, 0]]``
+    (``C = diag(C1, C2)``) the conserved form ``Omega`` (module docstring) makes ``K S``
+    symmetric, so the left null vector ``y`` of the pencil at ``lam`` gives the right one
+    at ``1 / lam``: ``u' = diag(1 / lam, 1) K^-1 y``. With
+    ``y_b = lam adj(D)^T S12^T y_a / det D`` that is, scaled by ``det D``,
+    ``u' = [C adj(D)^T S12^T y_a; det D C y_a]``: no second system. Where a mode radiates
+    nothing (``C_m = 0``) the partner is solved instead in the cell seen from the other side
+    (``a <-> b``), as the right wave.
     """
     n = s.shape[-1]
     vec = np.empty((4, 4, n), dtype=np.complex128)
     bad = np.empty((2, n), dtype=bool)
-    tol2 = transfer.RESIDUAL_TOLERANCE**2
-    for variant in range(4):
-        pair, mirrored = divmod(variant, 2)
-        o = [2, 3, 0, 1] if mirrored else [0, 1, 2, 3]
-        lam = lam_r[pair]
-
-        def e(i: int, j: int, o: list[int] = o) -> ComplexArray:
-            return np.asarray(s[o[i], o[j]])
-
-        d00 = 1 - lam * e(2, 2)
-        d01 = -lam * e(2, 3)
-        d10 = -lam * e(3, 2)
-        d11 = 1 - lam * e(3, 3)
-        det_d = d00 * d11 - d01 * d10
-        # adj(D) S21
-        m00 = d11 * e(2, 0) - d01 * e(3, 0)
-        m01 = d11 * e(2, 1) - d01 * e(3, 1)
-        m10 = d00 * e(3, 0) - d10 * e(2, 0)
-        m11 = d00 * e(3, 1) - d10 * e(2, 1)
-        r00 = det_d * (lam - e(0, 0)) - lam * (e(0, 2) * m00 + e(0, 3) * m10)
-        r01 = -det_d * e(0, 1) - lam * (e(0, 2) * m01 + e(0, 3) * m11)
-        r10 = -det_d * e(1, 0) - lam * (e(1, 2) * m00 + e(1, 3) * m10)
-        r11 = det_d * (lam - e(1, 1)) - lam * (e(1, 2) * m01 + e(1, 3) * m11)
-        row0 = _abs2(r00) + _abs2(r01)
-        row1 = _abs2(r10) + _abs2(r11)
-        first = row0 >= row1
-        a0 = np.where(first, r01, r11)
-        a1 = -np.where(first, r00, r10)
-        # R singular to working precision (a vanishing R, e.g. a double multiplier, is not:
-        # its rounding noise has |det R| ~ |R|^2), and D regular
-        size_r = row0 + row1
-        doubt = ~(_abs2(r00 * r11 - r01 * r10) <= tol2 * size_r * size_r)
-        doubt |= ~(_abs2(det_d) > 1e-16)
-        # [a; b] of this cell; a mirrored variant is the partner wave: back to a <-> b
-        wave = 2 + pair if mirrored else pair
-        vec[o[0], wave] = det_d * a0
-        vec[o[1], wave] = det_d * a1
-        vec[o[2], wave] = m00 * a0 + m01 * a1
-        vec[o[3], wave] = m10 * a0 + m11 * a1
-        bad[pair] = doubt if not mirrored else bad[pair] | doubt
+    silent = np.flatnonzero(np.any(radiation == 0, axis=0))
+    for pair in range(2):
+        right, left, doubt = _pair_vectors(s, lam_r[pair], radiation)
+        vec[:, pair], vec[:, 2 + pair], bad[pair] = right, left, doubt
+        if silent.size:
+            # the partner in the mirrored cell: the right wave of a <-> b
+            mirror = [2, 3, 0, 1]
+            s_m = s[np.ix_(mirror, mirror)][:, :, silent]
+            partner, _, doubt_m = _pair_vectors(s_m, lam_r[pair, silent], radiation[:, silent])
+            vec[:, 2 + pair, silent] = partner[mirror]
+            bad[pair, silent] |= doubt_m
     return vec, bad
+
+
+def _pair_vectors(
+    s: ComplexArray, lam: ComplexArray, radiation: ComplexArray
+) -> tuple[ComplexArray, ComplexArray, BoolArray]:
+    """Port vectors of the right wave of multiplier ``lam`` (n,) and of its partner, (4, n)
+    each, and where they are doubtful (n,) (:func:`_wave_vectors`)."""
+    d00 = 1 - lam * s[2, 2]
+    d01 = -lam * s[2, 3]
+    d10 = -lam * s[3, 2]
+    d11 = 1 - lam * s[3, 3]
+    det_d = d00 * d11 - d01 * d10
+    # adj(D) S21
+    m00 = d11 * s[2, 0] - d01 * s[3, 0]
+    m01 = d11 * s[2, 1] - d01 * s[3, 1]
+    m10 = d00 * s[3, 0] - d10 * s[2, 0]
+    m11 = d00 * s[3, 1] - d10 * s[2, 1]
+    r00 = det_d * (lam - s[0, 0]) - lam * (s[0, 2] * m00 + s[0, 3] * m10)
+    r01 = -det_d * s[0, 1] - lam * (s[0, 2] * m01 + s[0, 3] * m11)
+    r10 = -det_d * s[1, 0] - lam * (s[1, 2] * m00 + s[1, 3] * m10)
+    r11 = det_d * (lam - s[1, 1]) - lam * (s[1, 2] * m01 + s[1, 3] * m11)
+    abs00, abs01, abs10, abs11 = _abs2(r00), _abs2(r01), _abs2(r10), _abs2(r11)
+    row0 = abs00 + abs01
+    row1 = abs10 + abs11
+    first = row0 >= row1
+    a0 = np.where(first, r01, r11)
+    a1 = -np.where(first, r00, r10)
+    # R singular to working precision (a vanishing R, e.g. a double multiplier, is not:
+    # its rounding noise has |det R| ~ |R|^2), and D regular
+    size_r = row0 + row1
+    doubt = ~(_abs2(r00 * r11 - r01 * r10) <= transfer.RESIDUAL_TOLERANCE**2 * size_r * size_r)
+    doubt |= ~(_abs2(det_d) > 1e-16)
+    right = np.empty((4, lam.shape[-1]), dtype=np.complex128)
+    right[0] = det_d * a0
+    right[1] = det_d * a1
+    right[2] = m00 * a0 + m01 * a1
+    right[3] = m10 * a0 + m11 * a1
+    # the left null vector y_a of R from its larger column, then the partner (docstring)
+    column0 = abs00 + abs10 >= abs01 + abs11
+    y0 = np.where(column0, r10, r11)
+    y1 = -np.where(column0, r00, r01)
+    t0 = s[0, 2] * y0 + s[1, 2] * y1  # S12^T y_a
+    t1 = s[0, 3] * y0 + s[1, 3] * y1
+    left = np.empty_like(right)
+    left[0] = radiation[0] * (d11 * t0 - d10 * t1)  # C adj(D)^T S12^T y_a
+    left[1] = radiation[1] * (d00 * t1 - d01 * t0)
+    left[2] = det_d * (radiation[0] * y0)
+    left[3] = det_d * (radiation[1] * y1)
+    return right, left, doubt
 
 
 def _abs2(x: ComplexArray) -> FloatArray:
@@ -644,7 +673,7 @@ def _wave_eig(rail: RailProperties, cell: _WaveCell) -> tuple[ComplexArray, Comp
     # the least attenuated pair first
     lam_r = np.where(_abs2(lam_r[1]) > _abs2(lam_r[0]), lam_r[::-1], lam_r)
     lam = np.concatenate([lam_r, 1 / lam_r])  # (4, n)
-    vec, doubtful = _wave_vectors(s, lam_r)  # (4, 4 waves, n), (2 pairs, n)
+    vec, doubtful = _wave_vectors(s, lam_r, cell.radiation)  # (4, 4 waves, n), (2 pairs, n)
     for w in range(4):
         column = vec[:, w]  # (4 components, n)
         size2 = np.sum(_abs2(column), axis=0)
