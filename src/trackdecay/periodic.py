@@ -518,25 +518,26 @@ def _quartic(s: ComplexArray) -> tuple[ComplexArray, ...]:
             + s[i, k] * (s[j, i] * s[k, j] - s[j, j] * s[k, i])
         )
 
-    def top(i: int, j: int) -> ComplexArray:
-        return np.asarray(s[0, i] * s[1, j] - s[0, j] * s[1, i])
-
-    def bottom(i: int, j: int) -> ComplexArray:
-        return np.asarray(s[2, i] * s[3, j] - s[2, j] * s[3, i])
-
+    # the 2x2 minors on rows (0, 1) and on rows (2, 3), each once
+    pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)]
+    top = {(i, j): s[0, i] * s[1, j] - s[0, j] * s[1, i] for i, j in pairs}
+    bottom = {(i, j): s[2, i] * s[3, j] - s[2, j] * s[3, i] for i, j in pairs}
     det = (
-        top(0, 1) * bottom(2, 3)
-        - top(0, 2) * bottom(1, 3)
-        + top(0, 3) * bottom(1, 2)
-        + top(1, 2) * bottom(0, 3)
-        - top(1, 3) * bottom(0, 2)
-        + top(2, 3) * bottom(0, 1)
+        top[0, 1] * bottom[2, 3]
+        - top[0, 2] * bottom[1, 3]
+        + top[0, 3] * bottom[1, 2]
+        + top[1, 2] * bottom[0, 3]
+        - top[1, 3] * bottom[0, 2]
+        + top[2, 3] * bottom[0, 1]
     )
-    p0 = m2(0, 1)
+    # the 3x3 principal minors on rows 0, 2, 3 and 1, 2, 3 from the minors on rows 2, 3
+    m023 = s[0, 0] * bottom[2, 3] - s[0, 2] * bottom[0, 3] + s[0, 3] * bottom[0, 2]
+    m123 = s[1, 1] * bottom[2, 3] - s[1, 2] * bottom[1, 3] + s[1, 3] * bottom[1, 2]
+    p0 = top[0, 1]
     p1 = -(s[0, 0] + s[1, 1]) - m3(0, 1, 2) - m3(0, 1, 3)
     p2 = 1 + m2(0, 2) + m2(0, 3) + m2(1, 2) + m2(1, 3) + det
-    p3 = -(s[2, 2] + s[3, 3]) - m3(0, 2, 3) - m3(1, 2, 3)
-    p4 = m2(2, 3)
+    p3 = -(s[2, 2] + s[3, 3]) - m023 - m123
+    p4 = bottom[2, 3]
     return p0, p1, p2, p3, p4
 
 
@@ -866,9 +867,7 @@ def _wave_amplitudes(
     b = np.zeros((2, 4, n), dtype=np.complex128)
     for k in range(src.size):
         target = a if left_of[k] else b
-        for m in range(2):
-            for w in range(4):
-                target[m, w] += decays[k, m] * tables.sources[k, m, w]
+        target += decays[k][:, None, :] * tables.sources[k]  # (2 modes, 4 waves, n)
     return a, b
 
 
