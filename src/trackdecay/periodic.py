@@ -355,9 +355,26 @@ def _decays(
 
 
 def _decay_table(gamma: ComplexArray, distances: FloatArray) -> _DecayTable:
-    """The :class:`_DecayTable` of some distances [m]."""
+    """The :class:`_DecayTable` of some distances [m].
+
+    A distance that is the sum of two others computed by the exponential (to the 1e-12 m of
+    the keys, e.g. the period of a cell with an attachment at mid-bay) is their product: one
+    complex exponential fewer, two roundings at most.
+    """
     keys = np.unique(_distance_keys(np.asarray(distances, dtype=np.float64)))
-    return _DecayTable(keys, _decays(gamma, keys * 1e-12))
+    values = np.empty((keys.size, *gamma.shape), dtype=np.complex128)
+    direct: dict[int, int] = {}  # key -> row, for the keys computed by the exponential
+    for i, key in enumerate(keys.tolist()):
+        if key == 0:
+            values[i] = 1
+            continue
+        part = next((k for k in direct if key - k in direct), None)
+        if part is None:
+            values[i] = np.exp(-(key * 1e-12) * gamma)
+            direct[key] = i
+        else:
+            np.multiply(values[direct[part]], values[direct[key - part]], out=values[i])
+    return _DecayTable(keys, values)
 
 
 def _admittance(green: ComplexArray, k: ComplexArray) -> ComplexArray:
@@ -694,8 +711,12 @@ def _wave_eig(rail: RailProperties, cell: _WaveCell) -> tuple[ComplexArray, Comp
             decoupled[j, i] = True
             doubtful[j, i] = False
 
-    modulus = np.abs(lam[:2])
-    undamped = (np.abs(modulus - 1) < PROPAGATING_TOLERANCE) & ~decoupled
+    # | |lambda| - 1 | < PROPAGATING_TOLERANCE, on |lambda|^2 (no square root)
+    modulus2 = _abs2(lam[:2])
+    near = (modulus2 > (1 - PROPAGATING_TOLERANCE) ** 2) & (
+        modulus2 < (1 + PROPAGATING_TOLERANCE) ** 2
+    )
+    undamped = near & ~decoupled
     if undamped.any():
         rows = np.flatnonzero(undamped.any(axis=0))
         flux = _wave_power(rail, cell, rows, np.moveaxis(vec[:, :2, rows], -1, 0))  # (r, 2)
@@ -1186,8 +1207,9 @@ def point_response(solution: FloquetSolution, force_position: float) -> PointRes
             left_cell[wave.rows] = -1
         else:
             a, b = _wave_amplitudes(wave, solution.period, solution.positions, xi)
-        at[wave.rows] = np.sum(a + b, axis=0).T
-        norms[wave.rows] = _wave_norms(wave.radiation, a, b).T
+        rows_w = wave.rows if wave.rows.size < n else slice(None)  # a slice copies faster
+        at[rows_w] = np.sum(a + b, axis=0).T
+        norms[rows_w] = _wave_norms(wave.radiation, a, b).T
     if solution.state_rows.size:
         states = transfer.state_wave_states(solution.state, solution.positions, np.array([xi]))
         states = states[:, 0]  # (n_s, 4 components, 4 waves)
@@ -1195,16 +1217,17 @@ def point_response(solution: FloquetSolution, force_position: float) -> PointRes
         left, right = np.swapaxes(states[:, :, 2:], 1, 2), np.swapaxes(states[:, :, :2], 1, 2)
         norms[solution.state_rows] = transfer.reciprocity_form(left, right)
     coefficients = np.empty((n, 4), dtype=np.complex128)
-    coefficients[:, :2] = -at[:, 2:] / norms  # c_R = -w_L / N
-    coefficients[:, 2:] = -at[:, :2] / norms  # c_L = -w_R / N
+    scale = -1 / norms
+    np.multiply(at[:, 2:], scale, out=coefficients[:, :2])  # c_R = -w_L / N
+    np.multiply(at[:, :2], scale, out=coefficients[:, 2:])  # c_L = -w_R / N
     receptance = coefficients[:, 0] * at[:, 0] + coefficients[:, 1] * at[:, 1]
     shifted, rows = None, np.zeros(0, dtype=np.intp)
     if xi != 0:
         # growth of the most attenuated wave from its normalisation point to the force
         fraction = max(xi, solution.period - xi) / solution.period
-        # |lambda|^-fraction > TRANSPORT_LIMIT  <=>  |lambda| < TRANSPORT_LIMIT^(-1 / fraction)
-        smallest = np.min(np.abs(solution.multipliers[:, :2]), axis=-1)
-        rows = np.flatnonzero(smallest < TRANSPORT_LIMIT ** (-1 / fraction))
+        # |lambda|^-fraction > TRANSPORT_LIMIT  <=>  |lambda|^2 < TRANSPORT_LIMIT^(-2 / fraction)
+        smallest = np.min(_abs2(solution.multipliers[:, :2]), axis=-1)
+        rows = np.flatnonzero(smallest < TRANSPORT_LIMIT ** (-2 / fraction))
         if rows.size:
             omega, stiffness = _take(solution, rows)
             local = solve_floquet(
