@@ -111,7 +111,7 @@ keeps it last (contiguous per-frequency scalars for the closed forms).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -170,6 +170,8 @@ PROPAGATING_TOLERANCE = transfer.PROPAGATING_TOLERANCE
 STATE_BASIS_LIMIT = 0.25
 #: Frequencies per block in :func:`field` (bounds the memory of the work arrays).
 FIELD_BLOCK = 64
+#: Stands for a dropped scattering matrix in a cell that no longer needs it.
+_NO_SCATTERING = np.empty((4, 4, 0), dtype=np.complex128)
 
 
 # --------------------------------------------------------------------------------------------
@@ -589,23 +591,29 @@ def _wave_vectors(
     bad = np.empty((2, n), dtype=bool)
     silent = np.flatnonzero(np.any(radiation == 0, axis=0))
     for pair in range(2):
-        right, left, doubt = _pair_vectors(s, lam_r[pair], radiation)
-        vec[:, pair], vec[:, 2 + pair], bad[pair] = right, left, doubt
+        bad[pair] = _pair_vectors(s, lam_r[pair], radiation, vec[:, pair], vec[:, 2 + pair])
         if silent.size:
             # the partner in the mirrored cell: the right wave of a <-> b
             mirror = [2, 3, 0, 1]
             s_m = s[np.ix_(mirror, mirror)][:, :, silent]
-            partner, _, doubt_m = _pair_vectors(s_m, lam_r[pair, silent], radiation[:, silent])
+            partner = np.empty((4, silent.size), dtype=np.complex128)
+            unused = np.empty_like(partner)
+            doubt_m = _pair_vectors(s_m, lam_r[pair, silent], radiation[:, silent], partner, unused)
             vec[:, 2 + pair, silent] = partner[mirror]
             bad[pair, silent] |= doubt_m
     return vec, bad
 
 
 def _pair_vectors(
-    s: ComplexArray, lam: ComplexArray, radiation: ComplexArray
-) -> tuple[ComplexArray, ComplexArray, BoolArray]:
-    """Port vectors of the right wave of multiplier ``lam`` (n,) and of its partner, (4, n)
-    each, and where they are doubtful (n,) (:func:`_wave_vectors`)."""
+    s: ComplexArray,
+    lam: ComplexArray,
+    radiation: ComplexArray,
+    right: ComplexArray,
+    left: ComplexArray,
+) -> BoolArray:
+    """Port vectors of the right wave of multiplier ``lam`` (n,) and of its partner, written
+    to ``right`` and ``left`` (4, n); returns where they are doubtful (n,)
+    (:func:`_wave_vectors`). Work arrays are dropped as soon as they are used (peak memory)."""
     d00 = 1 - lam * s[2, 2]
     d01 = -lam * s[2, 3]
     d10 = -lam * s[3, 2]
@@ -631,23 +639,24 @@ def _pair_vectors(
     size_r = row0 + row1
     doubt = ~(_abs2(r00 * r11 - r01 * r10) <= transfer.RESIDUAL_TOLERANCE**2 * size_r * size_r)
     doubt |= ~(_abs2(det_d) > 1e-16)
-    right = np.empty((4, lam.shape[-1]), dtype=np.complex128)
-    right[0] = det_d * a0
-    right[1] = det_d * a1
-    right[2] = m00 * a0 + m01 * a1
-    right[3] = m10 * a0 + m11 * a1
+    del row0, row1, first, size_r
+    np.multiply(det_d, a0, out=right[0])
+    np.multiply(det_d, a1, out=right[1])
+    np.add(m00 * a0, m01 * a1, out=right[2])
+    np.add(m10 * a0, m11 * a1, out=right[3])
+    del m00, m01, m10, m11, a0, a1
     # the left null vector y_a of R from its larger column, then the partner (docstring)
     column0 = abs00 + abs10 >= abs01 + abs11
     y0 = np.where(column0, r10, r11)
     y1 = -np.where(column0, r00, r01)
+    del r00, r01, r10, r11, abs00, abs01, abs10, abs11, column0
     t0 = s[0, 2] * y0 + s[1, 2] * y1  # S12^T y_a
     t1 = s[0, 3] * y0 + s[1, 3] * y1
-    left = np.empty_like(right)
-    left[0] = radiation[0] * (d11 * t0 - d10 * t1)  # C adj(D)^T S12^T y_a
-    left[1] = radiation[1] * (d00 * t1 - d01 * t0)
-    left[2] = det_d * (radiation[0] * y0)
-    left[3] = det_d * (radiation[1] * y1)
-    return right, left, doubt
+    np.multiply(radiation[0], d11 * t0 - d10 * t1, out=left[0])  # C adj(D)^T S12^T y_a
+    np.multiply(radiation[1], d00 * t1 - d01 * t0, out=left[1])
+    np.multiply(det_d, radiation[0] * y0, out=left[2])
+    np.multiply(det_d, radiation[1] * y1, out=left[3])
+    return np.asarray(doubt)
 
 
 def _abs2(x: ComplexArray) -> FloatArray:
@@ -845,13 +854,13 @@ def _wave_tables(
         d[:, w] *= lam[w]
     # incident displacement at the attachments, then their forces F = -Y u_inc (the four
     # waves at once: (4 waves, n) arrays)
-    u_inc = [
-        cell.to_left[j, 0] * a[0]
-        + cell.to_left[j, 1] * a[1]
-        + cell.to_right[j, 0] * d[0]
-        + cell.to_right[j, 1] * d[1]
-        for j in range(n_att)
-    ]
+    u_inc = []
+    for j in range(n_att):
+        u = cell.to_left[j, 0] * a[0]
+        u += cell.to_left[j, 1] * a[1]
+        u += cell.to_right[j, 0] * d[0]
+        u += cell.to_right[j, 1] * d[1]
+        u_inc.append(u)
     outward = -cell.radiation  # (2, n)
     for j in range(n_att):
         force = cell.admittance[j, 0] * u_inc[0]
@@ -1030,6 +1039,8 @@ def solve_floquet(
     cell = _wave_cell(w[rows], p, k_w, period, coefficients)
     lam_w, vec = _wave_eig(rail, cell)  # (4, n_w), (4, 4, n_w)
     lam[rows] = lam_w.T
+    # the scattering matrix is not needed any more: dropped before the tables (peak memory)
+    cell = replace(cell, scattering=_NO_SCATTERING)
     wave = _wave_tables(cell, lam_w, vec, rows)
     rows_s = np.flatnonzero(low)
     state = transfer.state_floquet(rail, w[rows_s], p, k[rows_s], period)
