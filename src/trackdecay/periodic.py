@@ -1459,19 +1459,24 @@ def partition_amplitudes(response: PointResponse, step: float, count: int) -> Co
             for lo, hi, start in runs
             if hi > lo
         ]
+        # each run's weights: the coefficients, times lambda in cell 1 (lambda times cell 0),
+        # applied to the few injected amplitudes rather than to every point
+        coef = response.coefficients[wave.rows, :2].T  # (2 waves, n_w)
+        weights = [coef * solution.multipliers[wave.rows, :2].T if lo else coef for lo, _ in grid]
         if wave.rows.size == n:
-            _grid_values(wave, solution.period, solution.positions, step, grid, values)
+            _grid_values(wave, solution.period, solution.positions, step, grid, values, weights)
         else:
             part = np.empty((count, 2, wave.rows.size), dtype=np.complex128)
-            _grid_values(wave, solution.period, solution.positions, step, grid, part)
+            _grid_values(wave, solution.period, solution.positions, step, grid, part, weights)
             values[:, :, wave.rows] = part
     if solution.state_rows.size:
+        rows = solution.state_rows
         eta = np.clip(np.where(np.arange(count) < wrap, offsets, offsets - period), 0.0, period)
         state = transfer.state_wave_displacement(solution.state, solution.positions, eta)
-        values[:, :, solution.state_rows] = np.moveaxis(state[:, :, :2], 0, -1)
-    if wrap < count:
-        values[wrap:] *= solution.multipliers[:, :2].T  # cell 1: lambda times cell 0
-    values *= response.coefficients[:, :2].T
+        state_values = np.moveaxis(state[:, :, :2], 0, -1)  # (count, 2, n_s)
+        if wrap < count:
+            state_values[wrap:] *= solution.multipliers[rows, :2].T  # cell 1: lambda times cell 0
+        values[:, :, rows] = state_values * response.coefficients[rows, :2].T
     out = np.moveaxis(values, -1, 0)  # (n, count, 2), a view
     if response.shifted is not None:
         out[response.shifted_rows] = partition_amplitudes(response.shifted, step, count)
@@ -1485,9 +1490,10 @@ def _grid_values(
     step: float,
     grid: list[tuple[int, FloatArray]],
     out: ComplexArray,
+    weights: list[ComplexArray],
 ) -> None:
-    """``w`` of the two unit right waves on runs of equally spaced points (wave basis),
-    written to ``out`` (n_points, 2, n_w).
+    """``w`` of the two right waves on runs of equally spaced points (wave basis), each run's
+    unit waves times its ``weights`` (2 waves, n_w), written to ``out`` (n_points, 2, n_w).
 
     Along a run ``t_i = t_0 + i step`` the right-going amplitude of mode ``m`` (sources at or
     left of ``t_i``) obeys ``A_i = q A_(i-1) + (sources passed)`` and the left-going one
@@ -1510,7 +1516,7 @@ def _grid_values(
     q = np.exp(-tables.gamma * step)[:, None, :]  # (2 modes, 1, n)
     points = out
     row = 0
-    for _, t in grid:
+    for (_, t), weight in zip(grid, weights, strict=True):
         split = np.searchsorted(t, src, side="left")  # first point at or beyond each source
         # right-going: source c enters at the first point t_i >= c, after (t_i - c)
         enter_r = [(c, int(split[c])) for c in np.flatnonzero(right_going) if split[c] < t.size]
@@ -1525,6 +1531,9 @@ def _grid_values(
         inject_l: dict[int, ComplexArray] = {}
         for k, (c, i) in enumerate(enter_l):
             inject_l[i] = inject_l.get(i, 0) + decay[len(enter_r) + k][:, None, :] * coef[c]
+        for inject in (inject_r, inject_l):
+            for i in inject:
+                inject[i] = inject[i] * weight  # (2 modes, 2 waves, n) times (2 waves, n)
         amp = np.zeros((2, 2, n_w), dtype=np.complex128)
         for i in range(t.size):
             if i:
