@@ -111,7 +111,7 @@ keeps it last (contiguous per-frequency scalars for the closed forms).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -170,6 +170,8 @@ PROPAGATING_TOLERANCE = transfer.PROPAGATING_TOLERANCE
 STATE_BASIS_LIMIT = 0.25
 #: Frequencies per block in :func:`field` (bounds the memory of the work arrays).
 FIELD_BLOCK = 64
+#: Stands for a dropped scattering matrix in a cell that no longer needs it.
+_NO_SCATTERING = np.empty((4, 4, 0), dtype=np.complex128)
 
 
 # --------------------------------------------------------------------------------------------
@@ -355,9 +357,26 @@ def _decays(
 
 
 def _decay_table(gamma: ComplexArray, distances: FloatArray) -> _DecayTable:
-    """The :class:`_DecayTable` of some distances [m]."""
+    """The :class:`_DecayTable` of some distances [m].
+
+    A distance that is the sum of two others computed by the exponential (to the 1e-12 m of
+    the keys, e.g. the period of a cell with an attachment at mid-bay) is their product: one
+    complex exponential fewer, two roundings at most.
+    """
     keys = np.unique(_distance_keys(np.asarray(distances, dtype=np.float64)))
-    return _DecayTable(keys, _decays(gamma, keys * 1e-12))
+    values = np.empty((keys.size, *gamma.shape), dtype=np.complex128)
+    direct: dict[int, int] = {}  # key -> row, for the keys computed by the exponential
+    for i, key in enumerate(keys.tolist()):
+        if key == 0:
+            values[i] = 1
+            continue
+        part = next((k for k in direct if key - k in direct), None)
+        if part is None:
+            values[i] = np.exp(-(key * 1e-12) * gamma)
+            direct[key] = i
+        else:
+            np.multiply(values[direct[part]], values[direct[key - part]], out=values[i])
+    return _DecayTable(keys, values)
 
 
 def _admittance(green: ComplexArray, k: ComplexArray) -> ComplexArray:
@@ -397,19 +416,21 @@ def _wave_cell(
     n_att = p.size
     dist = np.concatenate([np.abs(p[:, None] - p[None, :]).ravel(), p, period - p, [period]])
     decays = _decay_table(gamma, dist)
-    table = _decays(gamma, dist, decays)  # (n_d, 2, n)
+    # each distance's row of the table of distinct ones (views: nothing is copied)
+    at = np.searchsorted(decays.keys, _distance_keys(dist))
     sq = n_att * n_att
     # g_T(p_i - p_j) = sum_m C_m exp(-gamma_m |p_i - p_j|)   (model.md §2)
     green = np.empty((n_att, n_att, gamma.shape[-1]), dtype=np.complex128)
     for i in range(n_att):
         for j in range(n_att):
-            e = table[i * n_att + j]
-            green[i, j] = c1 * e[0] + c2 * e[1]
+            e = decays.values[at[i * n_att + j]]
+            np.multiply(c1, e[0], out=green[i, j])
+            green[i, j] += c2 * e[1]
     # Y = (I + K G)^-1 K: forces on the rail F = -Y u_inc  (model.md §5 within one cell)
     admittance = _admittance(green, stiffness.T)
-    to_left = table[sq : sq + n_att]  # exp(-gamma p_j), (n_att, 2, n)
-    to_right = table[sq + n_att : sq + 2 * n_att]  # exp(-gamma (P - p_j))
-    decay = table[-1]  # exp(-gamma P), (2, n)
+    to_left = decays.values[at[sq : sq + n_att]]  # exp(-gamma p_j), (n_att, 2, n)
+    to_right = decays.values[at[sq + n_att : sq + 2 * n_att]]  # exp(-gamma (P - p_j))
+    decay = decays.values[at[-1]]  # exp(-gamma P), (2, n)
     # a(P) = E a + C UP^T F, b(0) = E d + C U0^T F, F = -Y (U0 a + UP d):
     # S = diag(E, E) - diag(C, C) [UP^T; U0^T] Y [U0, UP]
     ports = [to_left[:, 0], to_left[:, 1], to_right[:, 0], to_right[:, 1]]  # (n_att, n) each
@@ -516,29 +537,32 @@ def _quartic(s: ComplexArray) -> tuple[ComplexArray, ...]:
             + s[i, k] * (s[j, i] * s[k, j] - s[j, j] * s[k, i])
         )
 
-    def top(i: int, j: int) -> ComplexArray:
-        return np.asarray(s[0, i] * s[1, j] - s[0, j] * s[1, i])
-
-    def bottom(i: int, j: int) -> ComplexArray:
-        return np.asarray(s[2, i] * s[3, j] - s[2, j] * s[3, i])
-
+    # the 2x2 minors on rows (0, 1) and on rows (2, 3), each once
+    pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)]
+    top = {(i, j): s[0, i] * s[1, j] - s[0, j] * s[1, i] for i, j in pairs}
+    bottom = {(i, j): s[2, i] * s[3, j] - s[2, j] * s[3, i] for i, j in pairs}
     det = (
-        top(0, 1) * bottom(2, 3)
-        - top(0, 2) * bottom(1, 3)
-        + top(0, 3) * bottom(1, 2)
-        + top(1, 2) * bottom(0, 3)
-        - top(1, 3) * bottom(0, 2)
-        + top(2, 3) * bottom(0, 1)
+        top[0, 1] * bottom[2, 3]
+        - top[0, 2] * bottom[1, 3]
+        + top[0, 3] * bottom[1, 2]
+        + top[1, 2] * bottom[0, 3]
+        - top[1, 3] * bottom[0, 2]
+        + top[2, 3] * bottom[0, 1]
     )
-    p0 = m2(0, 1)
+    # the 3x3 principal minors on rows 0, 2, 3 and 1, 2, 3 from the minors on rows 2, 3
+    m023 = s[0, 0] * bottom[2, 3] - s[0, 2] * bottom[0, 3] + s[0, 3] * bottom[0, 2]
+    m123 = s[1, 1] * bottom[2, 3] - s[1, 2] * bottom[1, 3] + s[1, 3] * bottom[1, 2]
+    p0 = top[0, 1]
     p1 = -(s[0, 0] + s[1, 1]) - m3(0, 1, 2) - m3(0, 1, 3)
     p2 = 1 + m2(0, 2) + m2(0, 3) + m2(1, 2) + m2(1, 3) + det
-    p3 = -(s[2, 2] + s[3, 3]) - m3(0, 2, 3) - m3(1, 2, 3)
-    p4 = m2(2, 3)
+    p3 = -(s[2, 2] + s[3, 3]) - m023 - m123
+    p4 = bottom[2, 3]
     return p0, p1, p2, p3, p4
 
 
-def _wave_vectors(s: ComplexArray, lam_r: ComplexArray) -> tuple[ComplexArray, BoolArray]:
+def _wave_vectors(
+    s: ComplexArray, lam_r: ComplexArray, radiation: ComplexArray
+) -> tuple[ComplexArray, BoolArray]:
     """Port vectors of the four waves of the two pairs ``lambda_j, 1 / lambda_j``
     (``lam_r`` (2, n), ``|lambda_j| <= 1``), shape (4 components, 4 waves, n), and the pairs
     where they are doubtful, shape (2, n).
@@ -550,55 +574,89 @@ def _wave_vectors(s: ComplexArray, lam_r: ComplexArray) -> tuple[ComplexArray, B
     construction and the ``a`` equations to the extent that ``R`` is singular: doubtful
     where ``|det R| > RESIDUAL_TOLERANCE |R|^2`` (which a vanishing ``R``, a double
     multiplier, fails too: its rounding noise has ``|det R| ~ |R|^2``) or where ``D`` is
-    singular (a wave that passes the cell unscattered). The partner wave
-    (``1 / lam``) solves the same conditions in the cell seen from the other side
-    (``a <-> b``). The four are computed at once: variant ``k`` is (pair ``k // 2``,
-    mirrored ``k % 2``), each on per-frequency arrays (small work arrays).
+    singular (a wave that passes the cell unscattered).
+
+    The partner wave (``1 / lam``) follows from the left null vector ``y_a`` of the same
+    ``R`` (its larger column) by reciprocity. With ``K = [[0, C^-1], [C^-1, 0]]``
+    (``C = diag(C1, C2)``) the conserved form ``Omega`` (module docstring) makes ``K S``
+    symmetric, so the left null vector ``y`` of the pencil at ``lam`` gives the right one
+    at ``1 / lam``: ``u' = diag(1 / lam, 1) K^-1 y``. With
+    ``y_b = lam adj(D)^T S12^T y_a / det D`` that is, scaled by ``det D``,
+    ``u' = [C adj(D)^T S12^T y_a; det D C y_a]``: no second system. Where a mode radiates
+    nothing (``C_m = 0``) the partner is solved instead in the cell seen from the other side
+    (``a <-> b``), as the right wave.
     """
     n = s.shape[-1]
     vec = np.empty((4, 4, n), dtype=np.complex128)
     bad = np.empty((2, n), dtype=bool)
-    tol2 = transfer.RESIDUAL_TOLERANCE**2
-    for variant in range(4):
-        pair, mirrored = divmod(variant, 2)
-        o = [2, 3, 0, 1] if mirrored else [0, 1, 2, 3]
-        lam = lam_r[pair]
-
-        def e(i: int, j: int, o: list[int] = o) -> ComplexArray:
-            return np.asarray(s[o[i], o[j]])
-
-        d00 = 1 - lam * e(2, 2)
-        d01 = -lam * e(2, 3)
-        d10 = -lam * e(3, 2)
-        d11 = 1 - lam * e(3, 3)
-        det_d = d00 * d11 - d01 * d10
-        # adj(D) S21
-        m00 = d11 * e(2, 0) - d01 * e(3, 0)
-        m01 = d11 * e(2, 1) - d01 * e(3, 1)
-        m10 = d00 * e(3, 0) - d10 * e(2, 0)
-        m11 = d00 * e(3, 1) - d10 * e(2, 1)
-        r00 = det_d * (lam - e(0, 0)) - lam * (e(0, 2) * m00 + e(0, 3) * m10)
-        r01 = -det_d * e(0, 1) - lam * (e(0, 2) * m01 + e(0, 3) * m11)
-        r10 = -det_d * e(1, 0) - lam * (e(1, 2) * m00 + e(1, 3) * m10)
-        r11 = det_d * (lam - e(1, 1)) - lam * (e(1, 2) * m01 + e(1, 3) * m11)
-        row0 = _abs2(r00) + _abs2(r01)
-        row1 = _abs2(r10) + _abs2(r11)
-        first = row0 >= row1
-        a0 = np.where(first, r01, r11)
-        a1 = -np.where(first, r00, r10)
-        # R singular to working precision (a vanishing R, e.g. a double multiplier, is not:
-        # its rounding noise has |det R| ~ |R|^2), and D regular
-        size_r = row0 + row1
-        doubt = ~(_abs2(r00 * r11 - r01 * r10) <= tol2 * size_r * size_r)
-        doubt |= ~(_abs2(det_d) > 1e-16)
-        # [a; b] of this cell; a mirrored variant is the partner wave: back to a <-> b
-        wave = 2 + pair if mirrored else pair
-        vec[o[0], wave] = det_d * a0
-        vec[o[1], wave] = det_d * a1
-        vec[o[2], wave] = m00 * a0 + m01 * a1
-        vec[o[3], wave] = m10 * a0 + m11 * a1
-        bad[pair] = doubt if not mirrored else bad[pair] | doubt
+    silent = np.flatnonzero(np.any(radiation == 0, axis=0))
+    for pair in range(2):
+        bad[pair] = _pair_vectors(s, lam_r[pair], radiation, vec[:, pair], vec[:, 2 + pair])
+        if silent.size:
+            # the partner in the mirrored cell: the right wave of a <-> b
+            mirror = [2, 3, 0, 1]
+            s_m = s[np.ix_(mirror, mirror)][:, :, silent]
+            partner = np.empty((4, silent.size), dtype=np.complex128)
+            unused = np.empty_like(partner)
+            doubt_m = _pair_vectors(s_m, lam_r[pair, silent], radiation[:, silent], partner, unused)
+            vec[:, 2 + pair, silent] = partner[mirror]
+            bad[pair, silent] |= doubt_m
     return vec, bad
+
+
+def _pair_vectors(
+    s: ComplexArray,
+    lam: ComplexArray,
+    radiation: ComplexArray,
+    right: ComplexArray,
+    left: ComplexArray,
+) -> BoolArray:
+    """Port vectors of the right wave of multiplier ``lam`` (n,) and of its partner, written
+    to ``right`` and ``left`` (4, n); returns where they are doubtful (n,)
+    (:func:`_wave_vectors`). Work arrays are dropped as soon as they are used (peak memory)."""
+    d00 = 1 - lam * s[2, 2]
+    d01 = -lam * s[2, 3]
+    d10 = -lam * s[3, 2]
+    d11 = 1 - lam * s[3, 3]
+    det_d = d00 * d11 - d01 * d10
+    # adj(D) S21
+    m00 = d11 * s[2, 0] - d01 * s[3, 0]
+    m01 = d11 * s[2, 1] - d01 * s[3, 1]
+    m10 = d00 * s[3, 0] - d10 * s[2, 0]
+    m11 = d00 * s[3, 1] - d10 * s[2, 1]
+    r00 = det_d * (lam - s[0, 0]) - lam * (s[0, 2] * m00 + s[0, 3] * m10)
+    r01 = -det_d * s[0, 1] - lam * (s[0, 2] * m01 + s[0, 3] * m11)
+    r10 = -det_d * s[1, 0] - lam * (s[1, 2] * m00 + s[1, 3] * m10)
+    r11 = det_d * (lam - s[1, 1]) - lam * (s[1, 2] * m01 + s[1, 3] * m11)
+    abs00, abs01, abs10, abs11 = _abs2(r00), _abs2(r01), _abs2(r10), _abs2(r11)
+    row0 = abs00 + abs01
+    row1 = abs10 + abs11
+    first = row0 >= row1
+    a0 = np.where(first, r01, r11)
+    a1 = -np.where(first, r00, r10)
+    # R singular to working precision (a vanishing R, e.g. a double multiplier, is not:
+    # its rounding noise has |det R| ~ |R|^2), and D regular
+    size_r = row0 + row1
+    doubt = ~(_abs2(r00 * r11 - r01 * r10) <= transfer.RESIDUAL_TOLERANCE**2 * size_r * size_r)
+    doubt |= ~(_abs2(det_d) > 1e-16)
+    del row0, row1, first, size_r
+    np.multiply(det_d, a0, out=right[0])
+    np.multiply(det_d, a1, out=right[1])
+    np.add(m00 * a0, m01 * a1, out=right[2])
+    np.add(m10 * a0, m11 * a1, out=right[3])
+    del m00, m01, m10, m11, a0, a1
+    # the left null vector y_a of R from its larger column, then the partner (docstring)
+    column0 = abs00 + abs10 >= abs01 + abs11
+    y0 = np.where(column0, r10, r11)
+    y1 = -np.where(column0, r00, r01)
+    del r00, r01, r10, r11, abs00, abs01, abs10, abs11, column0
+    t0 = s[0, 2] * y0 + s[1, 2] * y1  # S12^T y_a
+    t1 = s[0, 3] * y0 + s[1, 3] * y1
+    np.multiply(radiation[0], d11 * t0 - d10 * t1, out=left[0])  # C adj(D)^T S12^T y_a
+    np.multiply(radiation[1], d00 * t1 - d01 * t0, out=left[1])
+    np.multiply(det_d, radiation[0] * y0, out=left[2])
+    np.multiply(det_d, radiation[1] * y1, out=left[3])
+    return np.asarray(doubt)
 
 
 def _abs2(x: ComplexArray) -> FloatArray:
@@ -642,10 +700,11 @@ def _wave_eig(rail: RailProperties, cell: _WaveCell) -> tuple[ComplexArray, Comp
     # the least attenuated pair first
     lam_r = np.where(_abs2(lam_r[1]) > _abs2(lam_r[0]), lam_r[::-1], lam_r)
     lam = np.concatenate([lam_r, 1 / lam_r])  # (4, n)
-    vec, doubtful = _wave_vectors(s, lam_r)  # (4, 4 waves, n), (2 pairs, n)
+    vec, doubtful = _wave_vectors(s, lam_r, cell.radiation)  # (4, 4 waves, n), (2 pairs, n)
     for w in range(4):
-        size2 = _abs2(vec[0, w]) + _abs2(vec[1, w]) + _abs2(vec[2, w]) + _abs2(vec[3, w])
-        vec[:, w] *= 1 / np.sqrt(np.where(size2 > 0, size2, 1.0))
+        column = vec[:, w]  # (4 components, n)
+        size2 = np.sum(_abs2(column), axis=0)
+        column *= 1 / np.sqrt(np.where(size2 > 0, size2, 1.0))
 
     # a mode that radiates nothing (C_m = 0: beta1 at the cut-off of a lossless rail) keeps
     # its free waves as a Floquet pair, with multipliers exp(-+gamma_m P)
@@ -661,8 +720,12 @@ def _wave_eig(rail: RailProperties, cell: _WaveCell) -> tuple[ComplexArray, Comp
             decoupled[j, i] = True
             doubtful[j, i] = False
 
-    modulus = np.abs(lam[:2])
-    undamped = (np.abs(modulus - 1) < PROPAGATING_TOLERANCE) & ~decoupled
+    # | |lambda| - 1 | < PROPAGATING_TOLERANCE, on |lambda|^2 (no square root)
+    modulus2 = _abs2(lam[:2])
+    near = (modulus2 > (1 - PROPAGATING_TOLERANCE) ** 2) & (
+        modulus2 < (1 + PROPAGATING_TOLERANCE) ** 2
+    )
+    undamped = near & ~decoupled
     if undamped.any():
         rows = np.flatnonzero(undamped.any(axis=0))
         flux = _wave_power(rail, cell, rows, np.moveaxis(vec[:, :2, rows], -1, 0))  # (r, 2)
@@ -789,21 +852,22 @@ def _wave_tables(
     for w in range(2):
         a[:, 2 + w] *= lam[w]  # 1 / lambda_L = lambda_R of the partner, |lambda_R| <= 1
         d[:, w] *= lam[w]
-    for w in range(4):
-        # incident displacement at the attachments, then their forces F = -Y u_inc
-        u_inc = [
-            cell.to_left[j, 0] * a[0, w]
-            + cell.to_left[j, 1] * a[1, w]
-            + cell.to_right[j, 0] * d[0, w]
-            + cell.to_right[j, 1] * d[1, w]
-            for j in range(n_att)
-        ]
-        for j in range(n_att):
-            force = cell.admittance[j, 0] * u_inc[0]
-            for k in range(1, n_att):
-                force += cell.admittance[j, k] * u_inc[k]
-            sources[2 + j, 0, w] = -cell.radiation[0] * force  # C_m F_j
-            sources[2 + j, 1, w] = -cell.radiation[1] * force
+    # incident displacement at the attachments, then their forces F = -Y u_inc (the four
+    # waves at once: (4 waves, n) arrays)
+    u_inc = []
+    for j in range(n_att):
+        u = cell.to_left[j, 0] * a[0]
+        u += cell.to_left[j, 1] * a[1]
+        u += cell.to_right[j, 0] * d[0]
+        u += cell.to_right[j, 1] * d[1]
+        u_inc.append(u)
+    outward = -cell.radiation  # (2, n)
+    for j in range(n_att):
+        force = cell.admittance[j, 0] * u_inc[0]
+        for k in range(1, n_att):
+            force += cell.admittance[j, k] * u_inc[k]
+        np.multiply(outward[0], force, out=sources[2 + j, 0])  # C_m F_j
+        np.multiply(outward[1], force, out=sources[2 + j, 1])
     return _WaveTables(rows, cell.gamma, cell.radiation, sources, cell.decays)
 
 
@@ -833,9 +897,7 @@ def _wave_amplitudes(
     b = np.zeros((2, 4, n), dtype=np.complex128)
     for k in range(src.size):
         target = a if left_of[k] else b
-        for m in range(2):
-            for w in range(4):
-                target[m, w] += decays[k, m] * tables.sources[k, m, w]
+        target += decays[k][:, None, :] * tables.sources[k]  # (2 modes, 4 waves, n)
     return a, b
 
 
@@ -977,6 +1039,8 @@ def solve_floquet(
     cell = _wave_cell(w[rows], p, k_w, period, coefficients)
     lam_w, vec = _wave_eig(rail, cell)  # (4, n_w), (4, 4, n_w)
     lam[rows] = lam_w.T
+    # the scattering matrix is not needed any more: dropped before the tables (peak memory)
+    cell = replace(cell, scattering=_NO_SCATTERING)
     wave = _wave_tables(cell, lam_w, vec, rows)
     rows_s = np.flatnonzero(low)
     state = transfer.state_floquet(rail, w[rows_s], p, k[rows_s], period)
@@ -1154,8 +1218,9 @@ def point_response(solution: FloquetSolution, force_position: float) -> PointRes
             left_cell[wave.rows] = -1
         else:
             a, b = _wave_amplitudes(wave, solution.period, solution.positions, xi)
-        at[wave.rows] = np.sum(a + b, axis=0).T
-        norms[wave.rows] = _wave_norms(wave.radiation, a, b).T
+        rows_w = wave.rows if wave.rows.size < n else slice(None)  # a slice copies faster
+        at[rows_w] = np.sum(a + b, axis=0).T
+        norms[rows_w] = _wave_norms(wave.radiation, a, b).T
     if solution.state_rows.size:
         states = transfer.state_wave_states(solution.state, solution.positions, np.array([xi]))
         states = states[:, 0]  # (n_s, 4 components, 4 waves)
@@ -1163,16 +1228,17 @@ def point_response(solution: FloquetSolution, force_position: float) -> PointRes
         left, right = np.swapaxes(states[:, :, 2:], 1, 2), np.swapaxes(states[:, :, :2], 1, 2)
         norms[solution.state_rows] = transfer.reciprocity_form(left, right)
     coefficients = np.empty((n, 4), dtype=np.complex128)
-    coefficients[:, :2] = -at[:, 2:] / norms  # c_R = -w_L / N
-    coefficients[:, 2:] = -at[:, :2] / norms  # c_L = -w_R / N
+    scale = -1 / norms
+    np.multiply(at[:, 2:], scale, out=coefficients[:, :2])  # c_R = -w_L / N
+    np.multiply(at[:, :2], scale, out=coefficients[:, 2:])  # c_L = -w_R / N
     receptance = coefficients[:, 0] * at[:, 0] + coefficients[:, 1] * at[:, 1]
     shifted, rows = None, np.zeros(0, dtype=np.intp)
     if xi != 0:
         # growth of the most attenuated wave from its normalisation point to the force
         fraction = max(xi, solution.period - xi) / solution.period
-        modulus = np.maximum(np.abs(solution.multipliers[:, :2]), np.finfo(float).tiny)
-        growth = np.min(modulus, axis=-1) ** -fraction
-        rows = np.flatnonzero(growth > TRANSPORT_LIMIT)
+        # |lambda|^-fraction > TRANSPORT_LIMIT  <=>  |lambda|^2 < TRANSPORT_LIMIT^(-2 / fraction)
+        smallest = np.min(_abs2(solution.multipliers[:, :2]), axis=-1)
+        rows = np.flatnonzero(smallest < TRANSPORT_LIMIT ** (-2 / fraction))
         if rows.size:
             omega, stiffness = _take(solution, rows)
             local = solve_floquet(
@@ -1393,19 +1459,24 @@ def partition_amplitudes(response: PointResponse, step: float, count: int) -> Co
             for lo, hi, start in runs
             if hi > lo
         ]
+        # each run's weights: the coefficients, times lambda in cell 1 (lambda times cell 0),
+        # applied to the few injected amplitudes rather than to every point
+        coef = response.coefficients[wave.rows, :2].T  # (2 waves, n_w)
+        weights = [coef * solution.multipliers[wave.rows, :2].T if lo else coef for lo, _ in grid]
         if wave.rows.size == n:
-            _grid_values(wave, solution.period, solution.positions, step, grid, values)
+            _grid_values(wave, solution.period, solution.positions, step, grid, values, weights)
         else:
             part = np.empty((count, 2, wave.rows.size), dtype=np.complex128)
-            _grid_values(wave, solution.period, solution.positions, step, grid, part)
+            _grid_values(wave, solution.period, solution.positions, step, grid, part, weights)
             values[:, :, wave.rows] = part
     if solution.state_rows.size:
+        rows = solution.state_rows
         eta = np.clip(np.where(np.arange(count) < wrap, offsets, offsets - period), 0.0, period)
         state = transfer.state_wave_displacement(solution.state, solution.positions, eta)
-        values[:, :, solution.state_rows] = np.moveaxis(state[:, :, :2], 0, -1)
-    if wrap < count:
-        values[wrap:] *= solution.multipliers[:, :2].T  # cell 1: lambda times cell 0
-    values *= response.coefficients[:, :2].T
+        state_values = np.moveaxis(state[:, :, :2], 0, -1)  # (count, 2, n_s)
+        if wrap < count:
+            state_values[wrap:] *= solution.multipliers[rows, :2].T  # cell 1: lambda times cell 0
+        values[:, :, rows] = state_values * response.coefficients[rows, :2].T
     out = np.moveaxis(values, -1, 0)  # (n, count, 2), a view
     if response.shifted is not None:
         out[response.shifted_rows] = partition_amplitudes(response.shifted, step, count)
@@ -1419,9 +1490,10 @@ def _grid_values(
     step: float,
     grid: list[tuple[int, FloatArray]],
     out: ComplexArray,
+    weights: list[ComplexArray],
 ) -> None:
-    """``w`` of the two unit right waves on runs of equally spaced points (wave basis),
-    written to ``out`` (n_points, 2, n_w).
+    """``w`` of the two right waves on runs of equally spaced points (wave basis), each run's
+    unit waves times its ``weights`` (2 waves, n_w), written to ``out`` (n_points, 2, n_w).
 
     Along a run ``t_i = t_0 + i step`` the right-going amplitude of mode ``m`` (sources at or
     left of ``t_i``) obeys ``A_i = q A_(i-1) + (sources passed)`` and the left-going one
@@ -1444,7 +1516,7 @@ def _grid_values(
     q = np.exp(-tables.gamma * step)[:, None, :]  # (2 modes, 1, n)
     points = out
     row = 0
-    for _, t in grid:
+    for (_, t), weight in zip(grid, weights, strict=True):
         split = np.searchsorted(t, src, side="left")  # first point at or beyond each source
         # right-going: source c enters at the first point t_i >= c, after (t_i - c)
         enter_r = [(c, int(split[c])) for c in np.flatnonzero(right_going) if split[c] < t.size]
@@ -1459,6 +1531,9 @@ def _grid_values(
         inject_l: dict[int, ComplexArray] = {}
         for k, (c, i) in enumerate(enter_l):
             inject_l[i] = inject_l.get(i, 0) + decay[len(enter_r) + k][:, None, :] * coef[c]
+        for inject in (inject_r, inject_l):
+            for i in inject:
+                inject[i] = inject[i] * weight  # (2 modes, 2 waves, n) times (2 waves, n)
         amp = np.zeros((2, 2, n_w), dtype=np.complex128)
         for i in range(t.size):
             if i:
