@@ -126,3 +126,22 @@ def test_values_beyond_the_valid_range_are_refused(make: object, message: str) -
     """Beyond the valid range of PLAUSIBLE a value is refused (ValueError), not warned about."""
     with pytest.raises(ValueError, match=message):
         make()  # type: ignore[operator]
+
+
+def test_decimal_units_convert_as_pint_does() -> None:
+    """The units converted without pint (DECIMAL_UNITS) give pint's value bit for bit, also
+    written with spaces or ``**``; pint's registry is what a value of any other unit meets."""
+    magnitudes = ("60", "0.544", "1816", "7.85", "1e-3", "123.456", "-5", "3.3e2", ".5")
+    for (unit, written), _ in units.DECIMAL_UNITS.items():
+        for magnitude in magnitudes:
+            text = f"{magnitude} {written}"
+            fast = units.parse_text(text, unit, "x")
+            quantity = units.registry().Quantity(float(magnitude), written)
+            by_pint = units._convert(quantity, unit, "x", repr(text), "quantity", "")
+            assert fast == by_pint, (text, unit, fast, by_pint)
+    assert units.parse_text("150 kN / mm", "N/m", "x") == units.parse_text("150 MN/m", "N/m", "x")
+    assert units.parse_text("1816 cm ** 4", "m^4", "x") == units.parse_text("1816 cm^4", "m^4", "x")
+    with pytest.raises(ValueError, match="is not finite"):
+        units.parse_text("1e999 MN/m", "N/m", "x")
+    with pytest.raises(ValueError, match="has dimension"):  # a known unit for another quantity
+        units.parse_text("150 mm", "N/m", "x")

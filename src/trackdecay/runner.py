@@ -447,8 +447,6 @@ def folder_lock(out: Path) -> Iterator[None]:
 def _write_results(
     ds: xr.Dataset, out: Path, study: config.Study, progress: Progress, report: bool
 ) -> list[Path]:
-    from trackdecay.report import write_report
-
     written = []
     atomic_write(out / "results.nc", lambda tmp: save_dataset(ds, tmp))
     written.append(Path("results.nc"))
@@ -461,6 +459,8 @@ def _write_results(
         handle.write(config.dumps(study))
     written.append(Path("study.toml"))
     if report:
+        from trackdecay.report import write_report  # matplotlib: only for a report
+
         notes = [
             (
                 "Study file",

@@ -253,10 +253,57 @@ def valid_range(*keys: str) -> tuple[float, float]:
 
 @cache
 def registry() -> Any:
-    """The package's pint unit registry (created on first use)."""
+    """The package's pint unit registry (created on first use: it takes about half a second,
+    so the common units of :data:`DECIMAL_UNITS` are converted without it)."""
     import pint
 
     return pint.UnitRegistry()
+
+
+_PREFIX = {"G": 9, "M": 6, "k": 3, "": 0, "c": -2, "m": -3, "u": -6}
+
+
+def _decimal_units() -> dict[tuple[str, str], int]:
+    """``(SI unit, unit as written) -> n``: the unit is ``10^n`` SI units (see
+    :data:`DECIMAL_UNITS`)."""
+    p = _PREFIX
+    table: dict[tuple[str, str], int] = {}
+    for force in ("G", "M", "k", ""):
+        for length in ("", "c", "m"):
+            table["N/m", f"{force}N/{length}m"] = p[force] - p[length]
+            table["Pa", f"{force}N/{length}m^2"] = p[force] - 2 * p[length]
+        table["Pa", f"{force}Pa"] = p[force]
+        table["N", f"{force}N"] = p[force]
+        table["N*s/m", f"{force}N*s/m"] = p[force]
+    for length in ("k", "", "c", "m", "u"):
+        table["m", f"{length}m"] = p[length]
+        table["m^2", f"{length}m^2"] = 2 * p[length]
+        table["m^4", f"{length}m^4"] = 4 * p[length]
+    table.update({("kg", "kg"): 0, ("kg", "g"): -3, ("kg/m", "kg/m"): 0})
+    table.update({("kg/m^3", "kg/m^3"): 0, ("kg/m^3", "g/cm^3"): 3})
+    table.update({("Hz", "Hz"): 0, ("Hz", "kHz"): 3})
+    table.update({("s", "s"): 0, ("s", "ms"): -3, ("s", "us"): -6})
+    # beyond 2^53 the factor is no whole float: pint's conversion, not a decimal scaling
+    return {k: n for k, n in table.items() if 10 ** abs(n) < 2**53}
+
+
+#: Units converted without pint: ``(SI unit, unit as written) -> n``, the unit being
+#: ``10^n`` SI units (``("N/m", "MN/m") -> 6``). The value is the one pint's conversion
+#: gives (the magnitude multiplied or divided once by the whole factor ``10^|n|``, as in
+#: :func:`_decimal_scaled`); any other unit goes through pint.
+DECIMAL_UNITS = _decimal_units()
+_OPERATOR_SPACES = re.compile(r"\s*(\*\*|[/*^])\s*")
+
+
+def _decimal_unit(number: str, unit_text: str, unit: str) -> float | None:
+    """``number unit_text`` in ``unit`` when the unit is one of :data:`DECIMAL_UNITS`, else
+    ``None`` (pint decides)."""
+    written = _OPERATOR_SPACES.sub(lambda m: "^" if m.group(1) == "**" else m.group(1), unit_text)
+    power = DECIMAL_UNITS.get((unit, written))
+    if power is None:
+        return None
+    magnitude = float(number)
+    return magnitude / 10 ** (-power) if power < 0 else magnitude * 10**power
 
 
 def _is_quantity(value: object) -> bool:
@@ -349,6 +396,12 @@ def parse_text(text: str, unit: str, where: str, what: str = "", example: str = 
             f"{where} = {text!r} has no unit; a {what} given as a string needs a unit (a "
             f"plain number without quotes is taken in {unit}); {hint}"
         )
+    match = _NUMBER_UNIT.fullmatch(stripped)
+    number = _decimal_unit(match.group(1), match.group(2).strip(), unit) if match else None
+    if number is not None:
+        if not math.isfinite(number):
+            raise ValueError(f"{where} = {text!r} is not finite; {hint}")
+        return number
     try:
         quantity = _quantity(stripped)
     except Exception:  # pint raises many kinds of errors on bad text
