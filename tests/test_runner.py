@@ -253,3 +253,36 @@ def test_auto_workers_keep_a_quick_grid_in_this_process(tmp_path: Path) -> None:
     result = runner.run_study(study, tmp_path / "out", progress=False, report=False, workers="auto")
     assert result.computed == AUTO_MIN_TASKS
     assert result.executor == "serial"
+
+
+GRID_OUTPUTS = """
+[track]
+pad = ["soft", "stiff"]
+damper = ["none", "reference"]
+ballast = { stiffness = ["40 MN/m", "80 MN/m"], loss_factor = 0.6 }
+[study]
+outputs = ["receptance", "tdr", "frequencies", "regimes", "damper"]
+positions = ["midspan", "0.1 m"]
+frequency = { min = "100 Hz", max = "1300 Hz", step = "20 Hz" }
+tdr = { points_per_band = 4, extent_bays = 8 }
+"""
+
+
+def test_grid_is_stacked_as_combine_nested_does(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The scenarios' Datasets stacked with numpy give xarray.combine_nested's grid: the same
+    variables, dims, dtypes, values and attributes; a piece of another layout falls back."""
+    study = config.loads(GRID_OUTPUTS)
+    tasks = runner.plan(study)
+    results = {t.key: runner.compute_task(t, "t") for t in tasks}
+    per = [results[t.key] for t in tasks if not t.shared]
+    dims = tasks[0].dims
+    assert runner._stack_grid(per, dims, study.grid_shape(dims)) is not None
+    fast = runner.combine(study, tasks, results, "t")
+    monkeypatch.setattr(runner, "_stack_grid", lambda *args: None)
+    nested = runner.combine(study, tasks, results, "t")
+    xr.testing.assert_identical(fast, nested)
+    assert list(fast.variables) == list(nested.variables)
+    assert all(fast[n].dtype == nested[n].dtype for n in fast.variables)
+    monkeypatch.undo()
+    other = [per[0].drop_vars("tdr"), *per[1:]]
+    assert runner._stack_grid(other, dims, study.grid_shape(dims)) is None

@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import xarray as xr
 
 from trackdecay import config
@@ -66,7 +67,14 @@ from trackdecay.io.cache import SUFFIX, dump_cache, load_cache, sha256_of
 from trackdecay.io.samples import SampleStore
 from trackdecay.model import Track
 from trackdecay.progress import Progress, ProgressBar
-from trackdecay.scaleout import AUTO_MIN_SECONDS, Executor, SerialExecutor, Workers, executor
+from trackdecay.scaleout import (
+    AUTO_MIN_SECONDS,
+    Executor,
+    SerialExecutor,
+    Workers,
+    auto_executor,
+    executor,
+)
 from trackdecay.study import PAPER_DIMS, REGISTRY, ScenarioGrid, StudySettings, resources
 from trackdecay.study.engine import track_record
 from trackdecay.study.statistics import add_statistics
@@ -242,6 +250,72 @@ def _nest(items: list[xr.Dataset], shape: Sequence[int]) -> Any:
     return [_nest(items[i * step : (i + 1) * step], shape[1:]) for i in range(shape[0])]
 
 
+def _equal(a: Any, b: Any) -> bool:
+    """Attribute or coordinate values alike (arrays element by element, NaN equal to NaN)."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        a, b = np.asarray(a), np.asarray(b)
+        if a.shape != b.shape or a.dtype.kind != b.dtype.kind:
+            return False
+        return bool(np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"))
+    return type(a) is type(b) and bool(a == b)
+
+
+def _common_attrs(every: Sequence[Mapping[Any, Any]]) -> dict[Any, Any]:
+    """The attributes every mapping has alike (``combine_attrs="drop_conflicts"``)."""
+    first = every[0]
+    return {k: v for k, v in first.items() if all(k in o and _equal(v, o[k]) for o in every[1:])}
+
+
+def _stack_grid(
+    pieces: Sequence[xr.Dataset], dims: tuple[str, ...], shape: Sequence[int]
+) -> xr.Dataset | None:
+    """The grid Dataset of the scenarios' Datasets (in grid order, each with the grid dims of
+    length one), built with numpy: what :func:`xarray.combine_nested` gives in the runner's
+    use of it, in a fraction of its time; ``None`` when the pieces do not all have the same
+    layout (then combine_nested decides)."""
+    first = pieces[0]
+    names = list(first.variables)
+    grid = dict(zip(dims, shape, strict=True))
+    if any(list(p.variables) != names for p in pieces) or any(
+        first.sizes.get(d) != 1 for d in dims
+    ):
+        return None
+    position = np.unravel_index(np.arange(len(pieces)), tuple(shape))
+    at = dict(zip(dims, position, strict=True))
+    variables: dict[str, xr.Variable] = {}
+    for name in names:
+        every = [p.variables[name] for p in pieces]
+        head = every[0]
+        own = [d for d in head.dims if d in grid]
+        rest = head.dims[len(own) :]
+        if tuple(head.dims[: len(own)]) != tuple(own) or any(d in grid for d in rest):
+            return None  # grid dims not leading
+        if any(v.dims != head.dims or v.shape != head.shape for v in every[1:]):
+            return None
+        if name in first.data_vars and len(own) != len(dims):
+            return None  # combine_nested would add the missing grid dims
+        values = [np.asarray(v.values) for v in every]
+        if len({v.dtype.kind for v in values}) != 1:
+            return None
+        # one piece per combination of the variable's own grid dims; the others must agree
+        key = [tuple(int(at[d][j]) for d in own) for j in range(len(pieces))]
+        chosen: dict[tuple[int, ...], int] = {}
+        for j, k in enumerate(key):
+            if k not in chosen:
+                chosen[k] = j
+            elif not _equal(values[chosen[k]], values[j]):
+                return None  # differs along a grid dim it does not have
+        ordered = [values[chosen[k]] for k in sorted(chosen)]
+        stacked = np.stack(ordered).reshape(
+            tuple(grid[d] for d in own) + tuple(head.shape[len(own) :])
+        )
+        attrs = _common_attrs([v.attrs for v in every])
+        variables[name] = xr.Variable(head.dims, stacked, attrs, head.encoding)
+    coords = {n: variables[n] for n in names if n in first.coords}
+    data = {n: variables[n] for n in names if n in first.data_vars}
+    return xr.Dataset(data, coords=coords, attrs=_common_attrs([p.attrs for p in pieces]))
+
+
 def combine(
     study: config.Study, tasks: Sequence[Task], results: Mapping[str, xr.Dataset], title: str
 ) -> xr.Dataset:
@@ -252,7 +326,10 @@ def combine(
     parts: list[xr.Dataset] = []
     if per:
         pieces = [results[t.key] for t in per]
-        if dims:
+        stacked = _stack_grid(pieces, dims, study.grid_shape(dims)) if dims else None
+        if stacked is not None:
+            grid = stacked
+        elif dims:
             grid = xr.combine_nested(
                 _nest(pieces, study.grid_shape(dims)),
                 concat_dim=list(dims),
@@ -628,24 +705,24 @@ def _run_locked(
             results[task.key] = ds
             bar.step(task.label)
 
-        rest, run_workers, where = todo, workers, "serial"
+        rest, where = todo, "serial"
+        pool: Executor | None = None
         if todo and workers == "auto" and scheduler is None:
-            # two tasks here first (the first also pays the lazy imports): a local cluster
-            # only when the rest is worth its start-up
+            # two tasks here first (the first also pays the lazy imports): forked processes
+            # or a local cluster only when the rest is worth their start-up
             seconds = math.inf
             for task in todo[:AUTO_TIMED_TASKS]:
                 started = time.perf_counter()
                 store(task, compute(task))
                 seconds = time.perf_counter() - started
             rest = todo[AUTO_TIMED_TASKS:]
-            if seconds * len(rest) < AUTO_MIN_SECONDS:
-                run_workers = 1
-                if notice is not None:
-                    _time_notice([t for t in rest if not t.chunk], out, seconds, notice)
+            pool = auto_executor(len(rest), seconds)
+            if notice is not None and seconds * len(rest) < AUTO_MIN_SECONDS:
+                _time_notice([t for t in rest if not t.chunk], out, seconds, notice)
         started = time.perf_counter()
-        with _executor(rest, run_workers, scheduler) as pool:
-            where = pool.description if rest else where
-            for i, ds in pool.map_as_completed(compute, rest):
+        with pool or _executor(rest, workers, scheduler) as running:
+            where = running.description if rest else where
+            for i, ds in running.map_as_completed(compute, rest):
                 store(rest[i], ds)
                 if computed == 1 and notice is not None and where == "serial":
                     left = [t for t in rest[i + 1 :] if not t.chunk]

@@ -9,6 +9,11 @@ task, wherever it runs.
 
 - :class:`SerialExecutor`: one task after the other in this process (the API's default:
   nothing is started behind a library call, and a test needs nothing else).
+- :class:`ProcessExecutor`: the tasks on worker processes forked from this one (a
+  :class:`concurrent.futures.ProcessPoolExecutor`, one process per core): they start in
+  milliseconds with every module this process has imported, so that a grid of a few
+  seconds gains the second core; they ignore Ctrl-C (this process stops them), and exit by
+  themselves when this process is gone (a SIGKILL).
 - :class:`DaskExecutor`: the tasks as Dask futures on a ``dask.distributed`` cluster, either
   a :class:`~distributed.LocalCluster` of one single-threaded worker process per core
   started here and closed at the end, or an existing cluster given by its scheduler's
@@ -21,8 +26,9 @@ cluster of that many workers; ``workers = "auto"`` (the command line's default) 
 cluster on every core when there are at least :data:`AUTO_MIN_TASKS` tasks to compute, Dask
 is installed and the machine has more than one core, else serial. A cluster takes seconds
 to start, a small study less than that: :func:`trackdecay.runner.run_study` therefore
-computes one task in its own process first and asks for a cluster only when the rest would
-take :data:`AUTO_MIN_SECONDS` or more there.
+times tasks in its own process first and lets :func:`auto_executor` choose from that time:
+serial below :data:`PROCESS_MIN_SECONDS` of work left, forked processes below
+:data:`AUTO_MIN_SECONDS` (or without Dask), a local cluster above.
 
 Dask (``dask[distributed]``) is an optional extra: ``pip install 'trackdecay[dask]'``.
 """
@@ -32,6 +38,10 @@ from __future__ import annotations
 import importlib.util
 import logging
 import os
+import signal
+import threading
+import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from types import TracebackType
 from typing import Any, Literal, Protocol, TypeVar
@@ -41,12 +51,16 @@ from trackdecay.errors import UserError
 __all__ = [
     "AUTO_MIN_SECONDS",
     "AUTO_MIN_TASKS",
+    "PROCESS_MIN_SECONDS",
     "DaskExecutor",
     "Executor",
+    "ProcessExecutor",
     "SerialExecutor",
     "Workers",
+    "auto_executor",
     "dask_available",
     "executor",
+    "fork_available",
 ]
 
 T = TypeVar("T")
@@ -58,6 +72,11 @@ AUTO_MIN_TASKS = 8
 #: Fewest seconds of serial computing for which ``workers="auto"`` is worth a local cluster
 #: (several times its start-up of a few seconds; measured by ``trackdecay run``).
 AUTO_MIN_SECONDS = 20.0
+#: Fewest seconds of serial computing for which ``workers="auto"`` forks worker processes
+#: (a fork takes milliseconds; below this the parallel part would not pay for it).
+PROCESS_MIN_SECONDS = 0.25
+#: How often a forked worker checks that its parent is alive [s].
+PARENT_CHECK_INTERVAL = 0.25
 #: Seconds to wait for an existing scheduler to answer.
 CONNECT_TIMEOUT = 30
 #: How to install the optional dependencies.
@@ -122,6 +141,107 @@ class SerialExecutor(_Closing):
 
     def close(self) -> None:
         """Nothing to release."""
+
+
+def fork_available() -> bool:
+    """Whether worker processes can be forked (POSIX; not Windows)."""
+    import multiprocessing
+
+    return "fork" in multiprocessing.get_all_start_methods()
+
+
+def _worker_start(parent: int) -> None:
+    """Initializer of a forked worker: no BLAS threads of its own (one process per core),
+    Ctrl-C and SIGTERM left to the parent (which stops the workers), and an exit as soon as
+    the parent is gone: a worker of a parent killed with SIGKILL would otherwise wait for
+    tasks for ever (its siblings hold the task pipe open)."""
+    from threadpoolctl import threadpool_limits
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    threadpool_limits(1)
+
+    def watch() -> None:
+        while True:
+            if os.getppid() != parent:
+                os._exit(1)
+            time.sleep(PARENT_CHECK_INTERVAL)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+class ProcessExecutor(_Closing):
+    """Tasks on worker processes forked from this one (module docstring).
+
+    The function and the tasks are pickled to the workers, the results back, so a result is
+    the same, bit for bit, as the one computed in this process. An exception of a task is
+    raised in the caller (the other tasks are cancelled); an interrupt (Ctrl-C, SIGTERM
+    raised as an exception) or any other exit from :meth:`map_as_completed` stops the
+    workers at once.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Number of worker processes (default: the machine's cores).
+    """
+
+    def __init__(self, workers: int | None = None) -> None:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        n_workers = workers or os.cpu_count() or 1
+        self._pool = ProcessPoolExecutor(
+            n_workers,
+            mp_context=multiprocessing.get_context("fork"),
+            initializer=_worker_start,
+            initargs=(os.getpid(),),
+        )
+        self.description = f"{n_workers} local process{'es' * (n_workers != 1)}"
+
+    def map_as_completed(
+        self, function: Callable[[T], R], items: Sequence[T]
+    ) -> Iterator[tuple[int, R]]:
+        from concurrent.futures import as_completed
+
+        if not items:
+            return
+        with warnings.catch_warnings():
+            # Python >= 3.12 warns about fork() in a process with threads (a progress bar's
+            # monitor): the workers only compute, they take no lock of those threads
+            warnings.simplefilter("ignore", DeprecationWarning)
+            futures = {self._pool.submit(function, item): i for i, item in enumerate(items)}
+        finished = False
+        try:
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+            finished = True
+        finally:
+            if not finished:
+                self._stop()
+
+    def _stop(self) -> None:
+        """Cancel what has not started and end the workers now (a task may take seconds)."""
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        terminate = getattr(self._pool, "terminate_workers", None)  # Python >= 3.14
+        if terminate is not None:
+            terminate()
+            return
+        for process in list((getattr(self._pool, "_processes", None) or {}).values()):
+            process.terminate()
+
+    def close(self) -> None:
+        """Wait for the workers to exit."""
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        value: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        if kind is not None:  # an error or an interrupt in the caller: no waiting for tasks
+            self._stop()
+        self.close()
 
 
 def dask_available() -> bool:
@@ -239,3 +359,28 @@ def executor(
     if workers == 1:
         return SerialExecutor()
     return DaskExecutor(workers=workers)
+
+
+def auto_executor(
+    n_tasks: int, seconds_each: float
+) -> SerialExecutor | ProcessExecutor | DaskExecutor:
+    """The executor of ``workers="auto"`` for ``n_tasks`` tasks that take ``seconds_each``
+    in this process (measured): serial below :data:`PROCESS_MIN_SECONDS` of work or on one
+    core, forked processes below :data:`AUTO_MIN_SECONDS` (or without Dask), else a local
+    Dask cluster on every core.
+
+    Returns
+    -------
+    SerialExecutor, ProcessExecutor or DaskExecutor
+    """
+    cores = os.cpu_count() or 1
+    seconds = seconds_each * n_tasks
+    if cores < 2 or n_tasks < 2 or seconds < PROCESS_MIN_SECONDS:
+        return SerialExecutor()
+    if seconds >= AUTO_MIN_SECONDS and n_tasks >= AUTO_MIN_TASKS and dask_available():
+        return DaskExecutor(workers=cores)
+    if fork_available():
+        return ProcessExecutor(min(cores, n_tasks))
+    if n_tasks >= AUTO_MIN_TASKS and dask_available():
+        return DaskExecutor(workers=cores)
+    return SerialExecutor()

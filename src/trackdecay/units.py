@@ -396,8 +396,8 @@ def parse_text(text: str, unit: str, where: str, what: str = "", example: str = 
             f"{where} = {text!r} has no unit; a {what} given as a string needs a unit (a "
             f"plain number without quotes is taken in {unit}); {hint}"
         )
-    match = _NUMBER_UNIT.fullmatch(stripped)
-    number = _decimal_unit(match.group(1), match.group(2).strip(), unit) if match else None
+    plain = _NUMBER_UNIT.fullmatch(stripped)
+    number = _decimal_unit(plain.group(1), plain.group(2).strip(), unit) if plain else None
     if number is not None:
         if not math.isfinite(number):
             raise ValueError(f"{where} = {text!r} is not finite; {hint}")
