@@ -282,7 +282,7 @@ def _stack_grid(
         return None
     position = np.unravel_index(np.arange(len(pieces)), tuple(shape))
     at = dict(zip(dims, position, strict=True))
-    variables: dict[str, xr.Variable] = {}
+    variables: dict[Any, xr.Variable] = {}
     for name in names:
         every = [p.variables[name] for p in pieces]
         head = every[0]
