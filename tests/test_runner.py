@@ -286,3 +286,122 @@ def test_grid_is_stacked_as_combine_nested_does(monkeypatch: pytest.MonkeyPatch)
     monkeypatch.undo()
     other = [per[0].drop_vars("tdr"), *per[1:]]
     assert runner._stack_grid(other, dims, study.grid_shape(dims)) is None
+
+
+TDR_GRID = """
+[track]
+pad = { stiffness = ["60 MN/m", "90 MN/m", "120 MN/m"], loss_factor = 0.25 }
+ballast = { stiffness = ["40 MN/m", "80 MN/m"], loss_factor = 0.6 }
+[study]
+outputs = ["tdr", "receptance"]
+frequency = { min = "100 Hz", max = "1300 Hz", step = "20 Hz" }
+tdr = { points_per_band = 4, extent_bays = 8 }
+"""
+
+
+def _forked(monkeypatch: pytest.MonkeyPatch) -> None:
+    """workers="auto" forks worker processes for any grid (its threshold lowered to 0 s)."""
+    import os
+
+    from trackdecay import scaleout
+
+    if (os.cpu_count() or 1) < 2 or not scaleout.fork_available():
+        pytest.skip("forked workers need two cores and fork()")
+    monkeypatch.setattr(scaleout, "PROCESS_MIN_SECONDS", 0.0)
+
+
+def _children_gone() -> bool:
+    import multiprocessing
+    import time
+
+    deadline = time.monotonic() + 10
+    while multiprocessing.active_children() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return not multiprocessing.active_children()
+
+
+def test_forked_workers_give_the_numbers_of_the_serial_run(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A grid computed on forked worker processes: the Dataset and every cache file are the
+    serial run's, bit for bit."""
+    study = config.loads(TDR_GRID)
+    serial = runner.run_study(study, tmp_path / "serial", progress=False, report=False)
+    _forked(monkeypatch)
+    steps: list[int] = []
+    forked = runner.run_study(
+        study,
+        tmp_path / "forked",
+        progress=lambda done, total, label: steps.append(done),
+        report=False,
+        workers="auto",
+    )
+    assert forked.executor == "2 local processes"
+    assert forked.computed == len(runner.plan(study)) == 6
+    assert steps == [1, 2, 3, 4, 5, 6]  # the bar counts every task as it comes back
+    xr.testing.assert_identical(serial.dataset, forked.dataset)
+    for name in ("tdr", "receptance"):
+        assert np.array_equal(serial.dataset[name].values, forked.dataset[name].values)
+    manifests = [
+        json.loads((tmp_path / d / runner.MANIFEST).read_text()) for d in ("serial", "forked")
+    ]
+    assert manifests[0]["cache"] == manifests[1]["cache"]  # the same bytes in every cache file
+    assert _children_gone()
+
+
+def test_a_failing_scenario_on_a_worker_is_raised_here(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A scenario that fails on a forked worker: its error is raised in this process (the
+    command line prints it on one line, exit status 1), the workers are gone, the finished
+    scenarios are kept whole and nothing else is written."""
+    from trackdecay import study as engine
+    from trackdecay.cli import main
+
+    real = engine.compute_study
+
+    def failing(grid, *args: object, **kwargs: object) -> xr.Dataset:  # type: ignore[no-untyped-def]
+        if grid.coords["pad"] == (120e6,) and grid.coords["ballast"] == (80e6,):
+            raise ValueError("scenario pad=120 MN/m, ballast=80 MN/m failed")
+        return real(grid, *args, **kwargs)  # type: ignore[arg-type]
+
+    _forked(monkeypatch)
+    monkeypatch.setattr(engine, "compute_study", failing)  # inherited by the forked workers
+    path = tmp_path / "grid.toml"
+    path.write_text(TDR_GRID, encoding="utf-8")
+    out = tmp_path / "out"
+    assert main(["run", str(path), "-o", str(out), "--no-report", "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    assert "trackdecay failed: ValueError: scenario pad=120 MN/m, ballast=80 MN/m failed" in err
+    assert err.count("\n") == 1
+    assert _children_gone()
+    cached = list((out / runner.CACHE).iterdir())
+    assert 2 <= len(cached) <= 5
+    assert all(p.suffix == runner.CACHE_SUFFIX and not p.name.startswith(".") for p in cached)
+    assert not (out / "results.nc").exists()
+    monkeypatch.setattr(engine, "compute_study", real)
+    again = runner.run_study(config.loads(TDR_GRID), out, progress=False, report=False)
+    assert (again.computed, again.reused) == (6 - len(cached), len(cached))
+
+
+def test_interrupt_stops_the_forked_workers(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ctrl-C (or SIGTERM, raised as an exception) while the workers compute: they are
+    stopped at once, every finished scenario is kept whole, the folder is free again."""
+    _forked(monkeypatch)
+
+    def interrupt(done: int, total: int, label: str) -> None:
+        if done == 3:
+            raise KeyboardInterrupt
+
+    study = config.loads(TDR_GRID)
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_study(study, out, progress=interrupt, report=False, workers="auto")
+    assert _children_gone()
+    cached = list((out / runner.CACHE).iterdir())
+    assert len(cached) == 3
+    assert all(p.suffix == runner.CACHE_SUFFIX and not p.name.startswith(".") for p in cached)
+    again = runner.run_study(study, out, progress=False, report=False)
+    assert (again.computed, again.reused) == (3, 3)

@@ -214,9 +214,9 @@ def cache_path(out: Path, task: Task) -> Path:
     return out / CACHE / f"{task.key}{CACHE_SUFFIX}"
 
 
-def _write_cache(ds: xr.Dataset, path: Path, key: str) -> str:
-    """Write a task's cache file atomically; returns its SHA-256."""
-    data = dump_cache(ds, key)
+def _write_cache(data: bytes, path: Path) -> str:
+    """Write a task's cache file (:func:`trackdecay.io.cache.dump_cache`) atomically;
+    returns its SHA-256."""
 
     def write(tmp: Path) -> None:
         tmp.write_bytes(data)
@@ -430,6 +430,13 @@ def _executor(todo: Sequence[Task], workers: Workers, scheduler: str | None) -> 
 def compute_task(task: Task, title: str) -> xr.Dataset:
     """The engine's result of one task (what an executor runs, here or on a worker)."""
     return engine.compute_study(task.grid(), task.settings, False, title)
+
+
+def compute_packed(task: Task, title: str) -> tuple[xr.Dataset, bytes | None]:
+    """:func:`compute_task` and the bytes of its cache file (``None`` for realisations,
+    stored in Zarr): what an executor runs, so that a worker also packs its result."""
+    ds = compute_task(task, title)
+    return ds, None if task.chunk else dump_cache(ds, task.key)
 
 
 # --------------------------------------------------------------------------------------------
@@ -693,14 +700,17 @@ def _run_locked(
             reused += 1
             results[task.key] = ds
             bar.step(task.label)
-        compute = functools.partial(compute_task, title=heading)
+        compute = functools.partial(compute_packed, title=heading)
 
-        def store(task: Task, ds: xr.Dataset) -> None:
+        def store(task: Task, packed: tuple[xr.Dataset, bytes | None]) -> None:
             nonlocal computed
+            ds, data = packed
             if samples is not None and task.chunk:
                 samples.write(task.key, ds)
             else:
-                cache[task.key] = _write_cache(ds, cache_path(out, task), task.key)
+                cache[task.key] = _write_cache(
+                    data or dump_cache(ds, task.key), cache_path(out, task)
+                )
             computed += 1
             results[task.key] = ds
             bar.step(task.label)
@@ -722,8 +732,8 @@ def _run_locked(
         started = time.perf_counter()
         with pool or _executor(rest, workers, scheduler) as running:
             where = running.description if rest else where
-            for i, ds in running.map_as_completed(compute, rest):
-                store(rest[i], ds)
+            for i, packed in running.map_as_completed(compute, rest):
+                store(rest[i], packed)
                 if computed == 1 and notice is not None and where == "serial":
                     left = [t for t in rest[i + 1 :] if not t.chunk]
                     _time_notice(left, out, time.perf_counter() - started, notice)
