@@ -4,6 +4,7 @@ Plain script::
 
     .venv/bin/python benchmarks/run_grid.py            # 32 scenarios, 3 fresh runs
     .venv/bin/python benchmarks/run_grid.py 128 5      # 128 scenarios, 5 runs
+    .venv/bin/python benchmarks/run_grid.py 32 7 --vs /work/main/src   # paired with a tree
 
 Writes a study file (pad stiffness x ballast stiffness, ``outputs = ["tdr"]``, the reference
 settings otherwise) into a temporary folder, runs ``trackdecay run --no-report`` on a fresh
@@ -13,12 +14,18 @@ scenario, then the time to write and read one scenario's cache file in the cache
 under another tree (``PYTHONPATH=<other src>``) for the whole-run figure of that version
 (the second table needs this version's ``trackdecay.io.cache``).
 
-Target (issue 15 item 4): <= 40 ms per scenario on two cores; scenarios in parallel are a
-later step (the Dask engine), so on one core the cache's share is what this step removes.
+With ``--vs SRC`` the runs alternate between this tree and the one whose package folder
+is ``SRC`` (``PYTHONPATH=SRC``: a checkout of another version), so that the ratio holds on a
+shared machine; the table then gives both medians and the median of the paired ratios. The
+load average is printed with the figures (the machine may be shared).
+
+Target (issue 15 item 4): <= 40 ms per scenario on two cores (``--workers auto``: forked
+worker processes for a grid of this size).
 """
 
 from __future__ import annotations
 
+import os
 import statistics
 import subprocess
 import sys
@@ -45,21 +52,27 @@ def study_text(n: int) -> str:
     )
 
 
-def whole_runs(n: int, repeats: int) -> list[float]:
-    seconds = []
+def whole_runs(n: int, repeats: int, trees: list[str | None]) -> list[list[float]]:
+    """Wall seconds of ``repeats`` fresh runs of each tree (``None``: this one), in turn."""
+    seconds: list[list[float]] = [[] for _ in trees]
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "grid.toml"
         path.write_text(study_text(n))
         for j in range(repeats):
-            out = Path(tmp) / f"out{j}"
-            start = time.perf_counter()
-            subprocess.run(
-                [sys.executable, "-m", "trackdecay.cli", "run", str(path), "-o", str(out),
-                 "--no-report", "--no-progress"],
-                check=True,
-                capture_output=True,
-            )  # fmt: skip
-            seconds.append(time.perf_counter() - start)
+            for k, tree in enumerate(trees):
+                out = Path(tmp) / f"out{j}-{k}"
+                env = dict(os.environ)
+                if tree is not None:
+                    env["PYTHONPATH"] = tree
+                start = time.perf_counter()
+                subprocess.run(
+                    [sys.executable, "-m", "trackdecay.cli", "run", str(path), "-o", str(out),
+                     "--no-report", "--no-progress"],
+                    check=True,
+                    capture_output=True,
+                    env=env,
+                )  # fmt: skip
+                seconds[k].append(time.perf_counter() - start)
     return seconds
 
 
@@ -95,13 +108,27 @@ def cache_files(repeats: int = 20) -> dict[str, tuple[float, float]]:
 
 
 def main() -> None:
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 32
-    repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 3
-    seconds = whole_runs(n, repeats)
-    median = statistics.median(seconds)
+    args = sys.argv[1:]
+    other = None
+    if "--vs" in args:
+        at = args.index("--vs")
+        other = args[at + 1]
+        del args[at : at + 2]
+    n = int(args[0]) if args else 32
+    repeats = int(args[1]) if len(args) > 1 else 3
+    trees: list[str | None] = [None] if other is None else [None, other]
+    load = os.getloadavg()
+    seconds = whole_runs(n, repeats, trees)
     print(f"trackdecay run, {n} TDR-only scenarios, {repeats} fresh runs (new process each)")
-    print(f"{'median wall [s]':>22} {'per scenario [ms]':>18} {'target [ms]':>12}")
-    print(f"{median:22.2f} {1e3 * median / n:18.1f} {'<= 40 (2 cores)':>16}")
+    print(f"load average before / after: {load[0]:.2f} / {os.getloadavg()[0]:.2f} "
+          f"({os.cpu_count()} cores)")  # fmt: skip
+    print(f"{'tree':>22} {'median wall [s]':>16} {'per scenario [ms]':>18} {'target [ms]':>16}")
+    for tree, runs in zip(["this", *([other] if other else [])], seconds, strict=True):
+        median = statistics.median(runs)
+        print(f"{tree:>22} {median:16.2f} {1e3 * median / n:18.1f} {'<= 40 (2 cores)':>16}")
+    if other is not None:
+        ratio = statistics.median(a / b for a, b in zip(*seconds, strict=True))
+        print(f"median ratio this / {other}: {ratio:.2f}")
     try:
         formats = cache_files()
     except ImportError:

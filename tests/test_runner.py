@@ -405,3 +405,38 @@ def test_interrupt_stops_the_forked_workers(
     assert all(p.suffix == runner.CACHE_SUFFIX and not p.name.startswith(".") for p in cached)
     again = runner.run_study(study, out, progress=False, report=False)
     assert (again.computed, again.reused) == (3, 3)
+
+
+def test_run_command_imports_no_other_array_library(tmp_path: Path) -> None:
+    """trackdecay run (a fresh process) imports neither dask.array nor pint nor scipy (xarray
+    would, at its first check for their arrays: over a second of start-up), and writes the
+    numbers of a run in this process, where they are imported."""
+    import subprocess
+    import sys
+    import textwrap
+
+    path = tmp_path / "grid.toml"
+    path.write_text(TDR_GRID, encoding="utf-8")
+    code = textwrap.dedent(
+        f"""
+        import sys
+        from trackdecay.cli import main
+        status = main(["run", {str(path)!r}, "-o", {str(tmp_path / "cli")!r}, "--no-report",
+                       "--no-progress", "--workers", "1"])
+        print(status, [m for m in ("dask.array", "pint", "scipy") if m in sys.modules])
+        """
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=300
+    )
+    assert done.stdout.split("\n")[-2] == "0 []"
+    here = runner.run_study(
+        config.load(path),
+        tmp_path / "api",
+        progress=False,
+        report=False,
+        title="Track decay study: grid.toml",  # the command's title
+    )
+    written = xr.load_dataset(tmp_path / "cli" / "results.nc", engine="h5netcdf")
+    xr.testing.assert_identical(written, xr.load_dataset(tmp_path / "api" / "results.nc"))
+    assert np.array_equal(written["tdr"].values, here.dataset["tdr"].values)
