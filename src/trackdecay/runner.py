@@ -22,8 +22,9 @@ scenario (and skips the report when nothing changed at all); a run that was inte
 keeps every scenario it had finished and computes only the rest.
 
 The tasks to compute run on an executor (:mod:`trackdecay.scaleout`): in this process by
-default, on a local Dask cluster (``workers``) or an existing one (``scheduler``); each
-result is stored as it comes back.
+default, on forked worker processes or a local Dask cluster (``workers``), or on an
+existing cluster (``scheduler``); each result is stored as it comes back (a worker also
+packs its result's cache file).
 
 Nothing is trusted unchecked: a cache file is used only when its checksum (if the manifest
 has one), its archive CRCs and the key stored inside it all agree; a results file, table or
@@ -616,8 +617,9 @@ def run_study(
         Report heading (default: the study's name).
     workers : int or "auto"
         ``1``: compute the tasks in this process; ``N``: on a local Dask cluster of ``N``
-        worker processes; ``"auto"``: on every core when the study is large
-        (:func:`trackdecay.scaleout.executor`).
+        worker processes; ``"auto"``: two tasks here, timed, then the rest here, on forked
+        worker processes or on a local cluster, on every core
+        (:func:`trackdecay.scaleout.auto_executor`).
     scheduler : str, optional
         Address of an existing Dask scheduler to compute the tasks on.
     source : path, optional

@@ -15,9 +15,10 @@ any track parameter given as a list is an axis of the scenario grid. Writes into
 Re-running an unchanged study reuses every finished scenario (and group of realisations);
 an interrupted run keeps what it had finished; a damaged or missing file is rebuilt from
 the cache. A folder made from another study file is refused without --force, and one
-folder is written by one run at a time. The tasks run on a local Dask cluster on every
-core when the study is large (--workers auto), on N local workers (--workers N), in this
-process (--workers 1), or on an existing Dask cluster (--scheduler ADDRESS). Example:
+folder is written by one run at a time. With --workers auto the tasks run in this process
+when they are quick, on worker processes forked from it (one per core) when they take up to
+20 s, on a local Dask cluster on every core beyond; --workers N: on N local Dask workers;
+--workers 1: in this process; --scheduler ADDRESS: on an existing Dask cluster. Example:
 
     trackdecay init mytrack.toml
     trackdecay run mytrack.toml -o mytrack-results
@@ -33,7 +34,7 @@ import time
 from pathlib import Path
 
 from trackdecay.errors import UserError
-from trackdecay.scaleout import AUTO_MIN_SECONDS, AUTO_MIN_TASKS, Workers
+from trackdecay.scaleout import AUTO_MIN_SECONDS, AUTO_MIN_TASKS, PROCESS_MIN_SECONDS, Workers
 
 NAME = "run"
 HELP = "run a study file (TOML): grid of tracks -> NetCDF, CSV, figures, HTML report"
@@ -62,9 +63,10 @@ def register(parser: argparse.ArgumentParser) -> None:
         type=_workers,
         metavar="N",
         help="worker processes of a local Dask cluster; 1: no cluster, in this process; "
-        "auto (default): every core when the study has at least "
-        f"{AUTO_MIN_TASKS} tasks to compute and they would take {AUTO_MIN_SECONDS:g} s or "
-        "more in this process (timed on the first)",
+        "auto (default): every core - processes forked from this one when the tasks would "
+        f"take {PROCESS_MIN_SECONDS:g}-{AUTO_MIN_SECONDS:g} s in this process (timed on "
+        f"the first two), a local Dask cluster when they would take longer (and there are "
+        f"at least {AUTO_MIN_TASKS})",
     )
     parser.add_argument(
         "--scheduler",

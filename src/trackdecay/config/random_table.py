@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from trackdecay.config.grid import Scenario
 from trackdecay.config.quantities import (
@@ -46,13 +46,10 @@ from trackdecay.config.quantities import (
     shown,
 )
 from trackdecay.errors import UserError
-from trackdecay.irregular.random_zone import (
-    DISTRIBUTIONS,
-    MAX_ZONE_BAYS,
-    RandomZone,
-    Scatter,
-)
 from trackdecay.study.settings import MAX_REALISATIONS, RandomSettings
+
+if TYPE_CHECKING:  # the random zone's model is imported by a study that has one
+    from trackdecay.irregular.random_zone import Scatter
 
 __all__ = ["RANDOM_KEYS", "parse_random", "random_to_table"]
 
@@ -84,6 +81,8 @@ _RELATIVE = Kind("", "relative standard deviation", '"10 %"', 0.0, 10.0, False)
 
 
 def _scatter(value: object, where: str, kind: Kind) -> Scatter:
+    from trackdecay.irregular.random_zone import DISTRIBUTIONS, Scatter
+
     table = as_table(value, where, '{ distribution = "normal", std = "10 %" }')
     check_keys(table, ["distribution", "mean", "std"], where)
     distribution = as_string(table.get("distribution", "normal"), f"{where}.distribution")
@@ -115,6 +114,8 @@ def parse_random(value: object, scenarios: Sequence[Scenario]) -> RandomSettings
     UserError
         Naming the key, the value and what is accepted.
     """
+    from trackdecay.irregular.random_zone import MAX_ZONE_BAYS, RandomZone
+
     where = "study.random"
     table = as_table(value, where, "a table ([study.random])")
     check_keys(table, RANDOM_KEYS, where)

@@ -38,7 +38,6 @@ from numpy.typing import NDArray
 from trackdecay import decay, features, waves
 from trackdecay.bands import Bands, third_octave_bands
 from trackdecay.decay_result import decay_rate_values
-from trackdecay.irregular.random_zone import DecaySettings, monte_carlo
 from trackdecay.model import Track
 from trackdecay.progress import ProgressBar
 from trackdecay.propagation import floquet_constants, propagation
@@ -527,6 +526,8 @@ def _random(run: StudyRun) -> None:
     random = run.settings.random
     assert random is not None  # StudySettings checks that the two go together
     samples = random.sample_range
+    from trackdecay.irregular.random_zone import DecaySettings, monte_carlo
+
     decay_settings = DecaySettings(
         run.bands,
         run.settings.partition_extent_bays,
