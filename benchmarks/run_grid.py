@@ -26,6 +26,7 @@ worker processes for a grid of this size).
 from __future__ import annotations
 
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -52,9 +53,19 @@ def study_text(n: int) -> str:
     )
 
 
-def whole_runs(n: int, repeats: int, trees: list[str | None]) -> list[list[float]]:
-    """Wall seconds of ``repeats`` fresh runs of each tree (``None``: this one), in turn."""
+def _cpu() -> float:
+    """User + system seconds of the finished child processes (with their workers)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def whole_runs(
+    n: int, repeats: int, trees: list[str | None]
+) -> tuple[list[list[float]], list[list[float]]]:
+    """Wall and CPU seconds of ``repeats`` fresh runs of each tree (``None``: this one), in
+    turn."""
     seconds: list[list[float]] = [[] for _ in trees]
+    cpu: list[list[float]] = [[] for _ in trees]
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "grid.toml"
         path.write_text(study_text(n))
@@ -64,7 +75,7 @@ def whole_runs(n: int, repeats: int, trees: list[str | None]) -> list[list[float
                 env = dict(os.environ)
                 if tree is not None:
                     env["PYTHONPATH"] = tree
-                start = time.perf_counter()
+                start, used = time.perf_counter(), _cpu()
                 subprocess.run(
                     [sys.executable, "-m", "trackdecay.cli", "run", str(path), "-o", str(out),
                      "--no-report", "--no-progress"],
@@ -73,7 +84,8 @@ def whole_runs(n: int, repeats: int, trees: list[str | None]) -> list[list[float
                     env=env,
                 )  # fmt: skip
                 seconds[k].append(time.perf_counter() - start)
-    return seconds
+                cpu[k].append(_cpu() - used)
+    return seconds, cpu
 
 
 def cache_files(repeats: int = 20) -> dict[str, tuple[float, float]]:
@@ -118,17 +130,21 @@ def main() -> None:
     repeats = int(args[1]) if len(args) > 1 else 3
     trees: list[str | None] = [None] if other is None else [None, other]
     load = os.getloadavg()
-    seconds = whole_runs(n, repeats, trees)
+    seconds, cpu = whole_runs(n, repeats, trees)
     print(f"trackdecay run, {n} TDR-only scenarios, {repeats} fresh runs (new process each)")
     print(f"load average before / after: {load[0]:.2f} / {os.getloadavg()[0]:.2f} "
           f"({os.cpu_count()} cores)")  # fmt: skip
-    print(f"{'tree':>22} {'median wall [s]':>16} {'per scenario [ms]':>18} {'target [ms]':>16}")
-    for tree, runs in zip(["this", *([other] if other else [])], seconds, strict=True):
+    print(f"{'tree':>22} {'median wall [s]':>16} {'per scenario [ms]':>18} {'target [ms]':>16}"
+          f" {'cpu [s]':>8}")  # fmt: skip
+    names = ["this", *([other] if other else [])]
+    for tree, runs, used in zip(names, seconds, cpu, strict=True):
         median = statistics.median(runs)
-        print(f"{tree:>22} {median:16.2f} {1e3 * median / n:18.1f} {'<= 40 (2 cores)':>16}")
+        print(f"{tree:>22} {median:16.2f} {1e3 * median / n:18.1f} {'<= 40 (2 cores)':>16}"
+              f" {statistics.median(used):8.2f}")  # fmt: skip
     if other is not None:
         ratio = statistics.median(a / b for a, b in zip(*seconds, strict=True))
-        print(f"median ratio this / {other}: {ratio:.2f}")
+        ratio_cpu = statistics.median(a / b for a, b in zip(*cpu, strict=True))
+        print(f"median ratio this / {other}: wall {ratio:.2f}, cpu {ratio_cpu:.2f}")
     try:
         formats = cache_files()
     except ImportError:
