@@ -13,6 +13,7 @@ import pytest
 import trackdecay as td
 from trackdecay import study
 from trackdecay.io import read_study, save_dataset
+from trackdecay.io.datasets import split_complex, write_netcdf
 
 
 @pytest.fixture(scope="module")
@@ -102,6 +103,23 @@ def test_read_study_joins_complex_values(tmp_path: Path) -> None:
     (tmp_path / "bad.nc").write_text("not netcdf")
     with pytest.raises(ValueError, match="not a NetCDF-4 study file"):
         td.read_study(tmp_path / "bad.nc")
+
+
+def test_write_netcdf_writes_the_bytes_of_to_netcdf(tmp_path: Path) -> None:
+    """The NetCDF writer that spares Dask's scheduler question writes the file of xarray's
+    to_netcdf, byte for byte (complex split, text and integer coordinates, JSON attributes)."""
+    grid = study.ScenarioGrid.from_function(
+        {"pad": ("soft", "stiff"), "dampers": ("without", "with")},
+        lambda pad, dampers: td.reference_track(pad=pad, dampers=dampers == "with"),
+    )
+    settings = study.StudySettings(
+        frequency=(100.0, 2000.0, 10.0), outputs=("receptance", "tdr", "main_frequencies")
+    )
+    ds = split_complex(study.compute_study(grid, settings, progress=False))
+    ds = ds.assign_coords(count=("pad", np.array([3, 4], dtype=np.int32)))
+    ds.to_netcdf(tmp_path / "xarray.nc", engine="h5netcdf")
+    write_netcdf(ds, tmp_path / "ours.nc")
+    assert (tmp_path / "ours.nc").read_bytes() == (tmp_path / "xarray.nc").read_bytes()
 
 
 def test_the_namespace_is_the_documented_api() -> None:

@@ -409,8 +409,9 @@ def test_interrupt_stops_the_forked_workers(
 
 def test_run_command_imports_no_other_array_library(tmp_path: Path) -> None:
     """trackdecay run (a fresh process) imports neither dask.array nor pint nor scipy (xarray
-    would, at its first check for their arrays: over a second of start-up), and writes the
-    numbers of a run in this process, where they are imported."""
+    would, at its first check for their arrays: over a second of start-up) nor
+    dask.distributed (xarray's to_netcdf would, to choose a lock: a third of a second), and
+    writes the numbers of a run in this process, where they are imported."""
     import subprocess
     import sys
     import textwrap
@@ -423,7 +424,8 @@ def test_run_command_imports_no_other_array_library(tmp_path: Path) -> None:
         from trackdecay.cli import main
         status = main(["run", {str(path)!r}, "-o", {str(tmp_path / "cli")!r}, "--no-report",
                        "--no-progress", "--workers", "1"])
-        print(status, [m for m in ("dask.array", "pint", "scipy") if m in sys.modules])
+        print(status, [m for m in ("dask.array", "pint", "scipy", "distributed")
+                       if m in sys.modules])
         """
     )
     done = subprocess.run(

@@ -92,7 +92,34 @@ def save_dataset(ds: xr.Dataset, path: str | os.PathLike[str]) -> None:
             # a string width read from another file (a cached scenario's '<U4' for "soft")
             # would cut longer labels ("cnossos-medium" -> "cnos")
             out[name].encoding.pop("dtype", None)
-    out.to_netcdf(path, engine="h5netcdf")
+    write_netcdf(out, path)
+
+
+def write_netcdf(ds: xr.Dataset, path: str | os.PathLike[str]) -> None:
+    """Write ``ds`` to NetCDF-4 with the h5netcdf engine: the file ``to_netcdf(path,
+    engine="h5netcdf")`` writes, byte for byte, for a Dataset of numpy arrays.
+
+    Written through xarray's documented store (:meth:`xarray.backends.H5NetCDFStore.open`,
+    :meth:`xarray.Dataset.dump_to_store`) with ``lock=False``: ``to_netcdf`` asks Dask which
+    scheduler is active to choose its lock and whether to close the file between writes,
+    and that question imports ``dask.distributed`` where Dask is installed (a third of a
+    second); a Dataset in memory, written by one thread, needs neither (h5py serialises
+    its own calls). A Dataset holding Dask arrays goes to ``to_netcdf`` (Dask is imported then
+    anyway). Not atomic by itself: wrap it in :func:`~trackdecay.io.atomic.atomic_write`.
+    """
+    from xarray.backends import H5NetCDFStore
+
+    if any(v.chunks is not None for v in ds.variables.values()):
+        ds.to_netcdf(path, engine="h5netcdf")
+        return
+    unlimited = ds.encoding.get("unlimited_dims")
+    store = H5NetCDFStore.open(os.fspath(path), mode="w", lock=False)
+    try:
+        ds.dump_to_store(
+            store, unlimited_dims=[unlimited] if isinstance(unlimited, str) else unlimited
+        )
+    finally:
+        store.close()
 
 
 def load_dataset(path: str | os.PathLike[str]) -> xr.Dataset:
@@ -231,9 +258,9 @@ def write_dataset(
         _emit(output, write_json, files)
     elif fmt == "netcdf":
         if files is None:
-            atomic_write(output, lambda tmp: data.to_netcdf(tmp, engine="h5netcdf"))
+            atomic_write(output, lambda tmp: write_netcdf(data, tmp))
         else:
-            files.write(output, lambda tmp: data.to_netcdf(tmp, engine="h5netcdf"))
+            files.write(output, lambda tmp: write_netcdf(data, tmp))
     else:
         raise UserError(f"--format {fmt!r} is not accepted; accepted: {', '.join(FORMATS)}")
 
