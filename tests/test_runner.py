@@ -7,6 +7,7 @@ back through NetCDF).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 from pathlib import Path
@@ -102,16 +103,16 @@ def test_interrupted_run_keeps_finished_scenarios(
 ) -> None:
     from trackdecay import study as engine
 
-    real = engine.compute_study
+    real = engine.compute_arrays
     calls = {"n": 0}
 
-    def flaky(*args: object, **kwargs: object) -> xr.Dataset:
+    def flaky(*args: object, **kwargs: object) -> engine.StudyArrays:
         calls["n"] += 1
         if calls["n"] == 3:
             raise KeyboardInterrupt
         return real(*args, **kwargs)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(engine, "compute_study", flaky)
+    monkeypatch.setattr(engine, "compute_arrays", flaky)
     study = config.loads(SMALL)
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
@@ -120,7 +121,7 @@ def test_interrupted_run_keeps_finished_scenarios(
     assert len(cached) == 2  # the two finished scenarios, and no temporary file
     assert all(p.suffix == runner.CACHE_SUFFIX and not p.name.startswith(".") for p in cached)
     assert not (out / "results.nc").exists()
-    monkeypatch.setattr(engine, "compute_study", real)
+    monkeypatch.setattr(engine, "compute_arrays", real)
     # a damaged cache file is recomputed, not fatal
     cached[0].write_bytes(b"not a cache file")
     result = runner.run_study(study, out, progress=False, report=False)
@@ -284,8 +285,32 @@ def test_grid_is_stacked_as_combine_nested_does(monkeypatch: pytest.MonkeyPatch)
     assert list(fast.variables) == list(nested.variables)
     assert all(fast[n].dtype == nested[n].dtype for n in fast.variables)
     monkeypatch.undo()
-    other = [per[0].drop_vars("tdr"), *per[1:]]
+    first = per[0]
+    other = [dataclasses.replace(first, data={"receptance": first.data["receptance"]}), *per[1:]]
     assert runner._stack_grid(other, dims, study.grid_shape(dims)) is None
+
+
+def test_arrays_are_the_datasets_bit_for_bit() -> None:
+    """A task's arrays (the engine's result without xarray) are the variables of the Dataset
+    xarray builds from the engine's items: the same cache file, byte for byte, and the same
+    Dataset back; every output of the registry."""
+    from trackdecay.io.cache import dump_cache
+    from trackdecay.study import StudyRun
+    from trackdecay.study.engine import study_attrs
+    from trackdecay.study.outputs import selected
+
+    study = config.loads(GRID_OUTPUTS.replace('"damper"]', '"damper", "waves", "propagation"]'))
+    tasks = runner.plan(study)
+    assert {o for t in tasks for o in t.settings.outputs} >= {"tdr", "waves", "damper"}
+    for task in tasks:
+        run = StudyRun.start(task.grid(), task.settings)
+        for output in selected(task.settings.outputs):
+            output.compute(run)
+        made = xr.Dataset(run.data, coords=run.coords, attrs=study_attrs(run, "t"))
+        arrays = runner.compute_task(task, "t")
+        assert dump_cache(arrays, task.key) == dump_cache(made, task.key)
+        xr.testing.assert_identical(arrays.to_dataset(), made)
+        assert list(arrays.to_dataset().variables) == list(made.variables)
 
 
 TDR_GRID = """
@@ -358,15 +383,15 @@ def test_a_failing_scenario_on_a_worker_is_raised_here(
     from trackdecay import study as engine
     from trackdecay.cli import main
 
-    real = engine.compute_study
+    real = engine.compute_arrays
 
-    def failing(grid, *args: object, **kwargs: object) -> xr.Dataset:  # type: ignore[no-untyped-def]
+    def failing(grid, *args: object, **kwargs: object) -> engine.StudyArrays:  # type: ignore[no-untyped-def]
         if grid.coords["pad"] == (120e6,) and grid.coords["ballast"] == (80e6,):
             raise ValueError("scenario pad=120 MN/m, ballast=80 MN/m failed")
         return real(grid, *args, **kwargs)  # type: ignore[arg-type]
 
     _forked(monkeypatch)
-    monkeypatch.setattr(engine, "compute_study", failing)  # inherited by the forked workers
+    monkeypatch.setattr(engine, "compute_arrays", failing)  # inherited by the forked workers
     path = tmp_path / "grid.toml"
     path.write_text(TDR_GRID, encoding="utf-8")
     out = tmp_path / "out"
@@ -379,7 +404,7 @@ def test_a_failing_scenario_on_a_worker_is_raised_here(
     assert 2 <= len(cached) <= 5
     assert all(p.suffix == runner.CACHE_SUFFIX and not p.name.startswith(".") for p in cached)
     assert not (out / "results.nc").exists()
-    monkeypatch.setattr(engine, "compute_study", real)
+    monkeypatch.setattr(engine, "compute_arrays", real)
     again = runner.run_study(config.loads(TDR_GRID), out, progress=False, report=False)
     assert (again.computed, again.reused) == (6 - len(cached), len(cached))
 

@@ -1,8 +1,10 @@
 """Run a study file: the scenario grid with a per-scenario cache, data files and report.
 
-Layer 3, no physics: every number comes from :func:`trackdecay.study.compute_study`, called
-once per scenario (each call vectorised over frequency), so that every finished scenario can
-be kept. ``run_study(study, DIR)`` writes::
+Layer 3, no physics: every number comes from the study engine
+(:func:`trackdecay.study.compute_arrays`, the arrays of
+:func:`~trackdecay.study.compute_study`'s Dataset), called once per scenario (each call
+vectorised over frequency), so that every finished scenario can be kept.
+``run_study(study, DIR)`` writes::
 
     DIR/results.nc              the whole study as one xarray Dataset (NetCDF-4, h5netcdf;
                                 complex variables as <name>_real / <name>_imag)
@@ -77,6 +79,7 @@ from trackdecay.scaleout import (
     executor,
 )
 from trackdecay.study import PAPER_DIMS, REGISTRY, ScenarioGrid, StudySettings, resources
+from trackdecay.study.arrays import StudyArrays
 from trackdecay.study.engine import track_record
 from trackdecay.study.statistics import add_statistics
 
@@ -242,6 +245,11 @@ def file_sha256(path: Path) -> str | None:
 # Combining
 
 
+def _dataset(result: StudyArrays | xr.Dataset) -> xr.Dataset:
+    """A task's result as a Dataset (a cached or computed task is kept as arrays)."""
+    return result.to_dataset() if isinstance(result, StudyArrays) else result
+
+
 def _nest(items: list[xr.Dataset], shape: Sequence[int]) -> Any:
     if not shape:
         return items[0]
@@ -268,34 +276,35 @@ def _common_attrs(every: Sequence[Mapping[Any, Any]]) -> dict[Any, Any]:
 
 
 def _stack_grid(
-    pieces: Sequence[xr.Dataset], dims: tuple[str, ...], shape: Sequence[int]
+    pieces: Sequence[StudyArrays], dims: tuple[str, ...], shape: Sequence[int]
 ) -> xr.Dataset | None:
-    """The grid Dataset of the scenarios' Datasets (in grid order, each with the grid dims of
-    length one), built with numpy: what :func:`xarray.combine_nested` gives in the runner's
-    use of it, in a fraction of its time; ``None`` when the pieces do not all have the same
-    layout (then combine_nested decides)."""
+    """The grid Dataset of the scenarios' arrays (in grid order, each with the grid dims of
+    length one), built with numpy: what :func:`xarray.combine_nested` gives of their
+    Datasets in the runner's use of it, in a fraction of its time, with one Dataset built
+    instead of one per scenario; ``None`` when the pieces do not all have the same layout
+    (then combine_nested decides)."""
     first = pieces[0]
     names = list(first.variables)
     grid = dict(zip(dims, shape, strict=True))
-    if any(list(p.variables) != names for p in pieces) or any(
-        first.sizes.get(d) != 1 for d in dims
-    ):
+    sizes = first.sizes
+    if any(list(p.variables) != names for p in pieces) or any(sizes.get(d) != 1 for d in dims):
         return None
     position = np.unravel_index(np.arange(len(pieces)), tuple(shape))
     at = dict(zip(dims, position, strict=True))
     variables: dict[Any, xr.Variable] = {}
+    every_variables = [p.variables for p in pieces]
     for name in names:
-        every = [p.variables[name] for p in pieces]
+        every = [v[name] for v in every_variables]
         head = every[0]
         own = [d for d in head.dims if d in grid]
         rest = head.dims[len(own) :]
         if tuple(head.dims[: len(own)]) != tuple(own) or any(d in grid for d in rest):
             return None  # grid dims not leading
-        if any(v.dims != head.dims or v.shape != head.shape for v in every[1:]):
+        if any(v.dims != head.dims or v.values.shape != head.values.shape for v in every[1:]):
             return None
-        if name in first.data_vars and len(own) != len(dims):
+        if name in first.data and len(own) != len(dims):
             return None  # combine_nested would add the missing grid dims
-        values = [np.asarray(v.values) for v in every]
+        values = [v.values for v in every]
         if len({v.dtype.kind for v in values}) != 1:
             return None
         # one piece per combination of the variable's own grid dims; the others must agree
@@ -308,19 +317,22 @@ def _stack_grid(
                 return None  # differs along a grid dim it does not have
         ordered = [values[chosen[k]] for k in sorted(chosen)]
         stacked = np.stack(ordered).reshape(
-            tuple(grid[d] for d in own) + tuple(head.shape[len(own) :])
+            tuple(grid[d] for d in own) + tuple(head.values.shape[len(own) :])
         )
         attrs = _common_attrs([v.attrs for v in every])
-        variables[name] = xr.Variable(head.dims, stacked, attrs, head.encoding)
+        variables[name] = xr.Variable(head.dims, stacked, attrs)
     coords = {n: variables[n] for n in names if n in first.coords}
-    data = {n: variables[n] for n in names if n in first.data_vars}
+    data = {n: variables[n] for n in names if n in first.data}
     return xr.Dataset(data, coords=coords, attrs=_common_attrs([p.attrs for p in pieces]))
 
 
 def combine(
-    study: config.Study, tasks: Sequence[Task], results: Mapping[str, xr.Dataset], title: str
+    study: config.Study,
+    tasks: Sequence[Task],
+    results: Mapping[str, StudyArrays | xr.Dataset],
+    title: str,
 ) -> xr.Dataset:
-    """One Dataset of the whole grid from the per-task Datasets (see trackdecay.study)."""
+    """One Dataset of the whole grid from the per-task results (see trackdecay.study)."""
     dims = tasks[0].dims if tasks else ()
     per = [t for t in tasks if not t.shared and not t.chunk]
     shared = [t for t in tasks if t.shared]
@@ -332,7 +344,7 @@ def combine(
             grid = stacked
         elif dims:
             grid = xr.combine_nested(
-                _nest(pieces, study.grid_shape(dims)),
+                _nest([_dataset(p) for p in pieces], study.grid_shape(dims)),
                 concat_dim=list(dims),
                 combine_attrs="drop_conflicts",
                 data_vars="all",
@@ -341,13 +353,13 @@ def combine(
                 join="outer",
             )
         else:
-            grid = pieces[0]
+            grid = _dataset(pieces[0])
         parts.append(grid)
     chunks = [t for t in tasks if t.chunk]
     if chunks:
         parts.append(_combine_realisations(study, dims, chunks, results))
     for t in shared:
-        ds = results[t.key]
+        ds = _dataset(results[t.key])
         parts.append(ds.drop_dims([d for d in dims if d in ds.dims]))
     merged = xr.merge(parts, compat="no_conflicts", join="outer", combine_attrs="drop")
     # the reference study's dims first, in its order, as in `trackdecay paper`'s files
@@ -397,13 +409,13 @@ def _combine_realisations(
     study: config.Study,
     dims: tuple[str, ...],
     chunks: Sequence[Task],
-    results: Mapping[str, xr.Dataset],
+    results: Mapping[str, StudyArrays | xr.Dataset],
 ) -> xr.Dataset:
     """The realisations of every scenario: each scenario's tasks along ``sample``, then the
     scenarios over the grid."""
     by_scenario: dict[tuple[Any, ...], list[xr.Dataset]] = {}
     for t in chunks:  # plan order: scenario after scenario, realisations ascending
-        by_scenario.setdefault(t.coords, []).append(results[t.key])
+        by_scenario.setdefault(t.coords, []).append(_dataset(results[t.key]))
     pieces = [
         xr.concat(p, dim="sample", data_vars="minimal", coords="minimal", compat="override")
         for p in by_scenario.values()
@@ -428,16 +440,17 @@ def _executor(todo: Sequence[Task], workers: Workers, scheduler: str | None) -> 
     return executor(workers, scheduler, len(todo))
 
 
-def compute_task(task: Task, title: str) -> xr.Dataset:
-    """The engine's result of one task (what an executor runs, here or on a worker)."""
-    return engine.compute_study(task.grid(), task.settings, False, title)
+def compute_task(task: Task, title: str) -> StudyArrays:
+    """The engine's result of one task, as arrays (what an executor runs, here or on a
+    worker; :func:`trackdecay.study.engine.compute_arrays`)."""
+    return engine.compute_arrays(task.grid(), task.settings, False, title)
 
 
-def compute_packed(task: Task, title: str) -> tuple[xr.Dataset, bytes | None]:
+def compute_packed(task: Task, title: str) -> tuple[StudyArrays, bytes | None]:
     """:func:`compute_task` and the bytes of its cache file (``None`` for realisations,
     stored in Zarr): what an executor runs, so that a worker also packs its result."""
-    ds = compute_task(task, title)
-    return ds, None if task.chunk else dump_cache(ds, task.key)
+    arrays = compute_task(task, title)
+    return arrays, None if task.chunk else dump_cache(arrays, task.key)
 
 
 # --------------------------------------------------------------------------------------------
@@ -627,7 +640,8 @@ def run_study(
         without ``force``).
     notice : callable, optional
         Called with one line when the scenarios left will take longer than
-        :data:`TIME_NOTICE_SECONDS` (measured on the first one computed).
+        :data:`TIME_NOTICE_SECONDS` (timed on the second one computed, the first paying the
+        lazy imports of its outputs; on the first when only one is left after it).
 
     Returns
     -------
@@ -683,38 +697,39 @@ def _run_locked(
     known = manifest.get("cache")
     checksums: dict[str, str] = known if isinstance(known, dict) else {}
     samples = SampleStore(out / SAMPLES) if any(t.chunk for t in tasks) else None
-    results: dict[str, xr.Dataset] = {}
+    results: dict[str, StudyArrays | xr.Dataset] = {}
     cache: dict[str, str] = {}
     computed = reused = 0
     with ProgressBar(len(tasks), progress, unit="task", desc="study") as bar:
         todo = []
         for task in tasks:
             path = cache_path(out, task)
+            found: StudyArrays | xr.Dataset | None
             if task.chunk:
-                ds = samples.read(task.key) if samples is not None else None
+                found = samples.read(task.key) if samples is not None else None
             else:
-                ds = load_cache(path, task.key, checksums.get(task.key))
-            if ds is None:
+                found = load_cache(path, task.key, checksums.get(task.key))
+            if found is None:
                 todo.append(task)
                 continue
             if not task.chunk:
                 cache[task.key] = checksums.get(task.key) or file_sha256(path) or ""
             reused += 1
-            results[task.key] = ds
+            results[task.key] = found
             bar.step(task.label)
         compute = functools.partial(compute_packed, title=heading)
 
-        def store(task: Task, packed: tuple[xr.Dataset, bytes | None]) -> None:
+        def store(task: Task, packed: tuple[StudyArrays, bytes | None]) -> None:
             nonlocal computed
-            ds, data = packed
+            arrays, data = packed
             if samples is not None and task.chunk:
-                samples.write(task.key, ds)
+                samples.write(task.key, arrays.to_dataset())
             else:
                 cache[task.key] = _write_cache(
-                    data or dump_cache(ds, task.key), cache_path(out, task)
+                    data or dump_cache(arrays, task.key), cache_path(out, task)
                 )
             computed += 1
-            results[task.key] = ds
+            results[task.key] = arrays
             bar.step(task.label)
 
         rest, where = todo, "serial"
@@ -731,14 +746,19 @@ def _run_locked(
             pool = auto_executor(len(rest), seconds)
             if notice is not None and seconds * len(rest) < AUTO_MIN_SECONDS:
                 _time_notice([t for t in rest if not t.chunk], out, seconds, notice)
-        started = time.perf_counter()
+        # the serial notice times the second task: the first also pays the lazy imports of
+        # its outputs (seconds for scipy.signal); the first when only one is left after it
+        timed_at = min(2, len(rest) - 1) if pool is None else 0
+        mark = time.perf_counter()
         with pool or _executor(rest, workers, scheduler) as running:
             where = running.description if rest else where
-            for i, packed in running.map_as_completed(compute, rest):
+            for n, (i, packed) in enumerate(running.map_as_completed(compute, rest), start=1):
                 store(rest[i], packed)
-                if computed == 1 and notice is not None and where == "serial":
+                now = time.perf_counter()
+                seconds, mark = now - mark, now
+                if n == timed_at and notice is not None and where == "serial":
                     left = [t for t in rest[i + 1 :] if not t.chunk]
-                    _time_notice(left, out, time.perf_counter() - started, notice)
+                    _time_notice(left, out, seconds, notice)
 
     ds = combine(study, tasks, results, heading)
     written = _write_results(ds, out, study, progress, report)
@@ -765,13 +785,13 @@ def _run_locked(
 def _time_notice(
     left: Sequence[Task], out: Path, seconds: float, notice: Callable[[str], None]
 ) -> None:
-    """Tell how long the scenarios still to compute will take, from the first one's time."""
+    """Tell how long the scenarios still to compute will take, from one's time."""
     todo = [t for t in left if not cache_path(out, t).is_file()]
     estimate = seconds * len(todo)
     if estimate > TIME_NOTICE_SECONDS:
         notice(
             f"{len(todo)} more scenario{'s' * (len(todo) != 1)} to compute, about "
             f"{resources.format_seconds(estimate)} "
-            f"({seconds:.2g} s each, measured on the first); an interrupted run keeps every "
-            "finished scenario"
+            f"({seconds:.2g} s each, as measured); an interrupted run keeps every finished "
+            "scenario"
         )

@@ -1,5 +1,5 @@
-"""The per-scenario cache files of ``trackdecay run``: a Dataset as an uncompressed ``.npz``
-(layer 3).
+"""The per-scenario cache files of ``trackdecay run``: a Dataset (or its
+:class:`~trackdecay.study.arrays.StudyArrays`) as an uncompressed ``.npz`` (layer 3).
 
 NetCDF is the format of the results a user reads; the cache is read back only by the
 runner, and an ``.npz`` archive is written and read about 50 times faster than a NetCDF file
@@ -8,7 +8,8 @@ array (complex kept complex, text as fixed-width unicode; no pickled objects), a
 header with the dims, the attributes and the key the file was written for:
 :func:`load_cache` returns ``None`` (recompute) for a file that is damaged (the archive's
 CRC of each member), was written by another layout, or holds the result of another key
-(files swapped or copied by hand).
+(files swapped or copied by hand). A file is read back as a
+:class:`~trackdecay.study.arrays.StudyArrays` (no xarray Dataset is built per scenario).
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from trackdecay.study.arrays import ArrayVariable, StudyArrays
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -68,13 +71,14 @@ def _array(values: np.ndarray) -> tuple[np.ndarray, str]:
     return values, ""
 
 
-def dump_cache(ds: xr.Dataset, key: str) -> bytes:
+def dump_cache(ds: xr.Dataset | StudyArrays, key: str) -> bytes:
     """The cache file of ``ds`` written for ``key``, as bytes (write them atomically).
 
     Parameters
     ----------
-    ds : xarray.Dataset
-        A task's Dataset (:func:`trackdecay.study.compute_study`).
+    ds : xarray.Dataset or StudyArrays
+        A task's result (:func:`trackdecay.study.engine.compute_arrays`); a Dataset and its
+        :meth:`~trackdecay.study.arrays.StudyArrays.from_dataset` give the same bytes.
     key : str
         The task's cache key, stored in the file and checked on reading.
 
@@ -82,13 +86,12 @@ def dump_cache(ds: xr.Dataset, key: str) -> bytes:
     -------
     bytes
     """
+    result = ds if isinstance(ds, StudyArrays) else StudyArrays.from_dataset(ds)
     arrays: dict[str, np.ndarray] = {}
     variables: list[dict[str, Any]] = []
-    every = ds.variables  # Variable objects: no DataArray is built
-    for kind, names in (("coord", list(ds.coords)), ("data", list(ds.data_vars))):
-        for j, name in enumerate(names):
-            var = every[name]
-            values, restore = _array(np.asarray(var.values))
+    for kind, group in (("coord", result.coords), ("data", result.data)):
+        for j, (name, var) in enumerate(group.items()):
+            values, restore = _array(var.values)
             label = f"{kind}{j}"
             arrays[label] = values
             variables.append(
@@ -104,7 +107,7 @@ def dump_cache(ds: xr.Dataset, key: str) -> bytes:
     header = {
         "format": CACHE_FORMAT,
         "key": key,
-        "attrs": {str(k): _plain(v) for k, v in ds.attrs.items()},
+        "attrs": {str(k): _plain(v) for k, v in result.attrs.items()},
         "variables": variables,
     }
     arrays[_HEADER] = np.asarray(json.dumps(header))
@@ -113,8 +116,8 @@ def dump_cache(ds: xr.Dataset, key: str) -> bytes:
     return buffer.getvalue()
 
 
-def load_cache(path: str | Path, key: str, checksum: str | None = None) -> xr.Dataset | None:
-    """The Dataset of a cache file, or ``None`` when it cannot be trusted (then recompute).
+def load_cache(path: str | Path, key: str, checksum: str | None = None) -> StudyArrays | None:
+    """The arrays of a cache file, or ``None`` when it cannot be trusted (then recompute).
 
     Parameters
     ----------
@@ -126,11 +129,9 @@ def load_cache(path: str | Path, key: str, checksum: str | None = None) -> xr.Da
 
     Returns
     -------
-    xarray.Dataset or None
+    StudyArrays or None
         ``None`` for a missing, damaged, foreign or mismatching file.
     """
-    import xarray as xr
-
     try:
         data = Path(path).read_bytes()
     except OSError:
@@ -142,16 +143,16 @@ def load_cache(path: str | Path, key: str, checksum: str | None = None) -> xr.Da
             header = json.loads(str(archive[_HEADER][()]))
             if header.get("format") != CACHE_FORMAT or header.get("key") != key:
                 return None
-            coords: dict[str, Any] = {}
-            data_vars: dict[str, Any] = {}
+            coords: dict[str, ArrayVariable] = {}
+            data_vars: dict[str, ArrayVariable] = {}
             for var in header["variables"]:
                 values = archive[var["array"]]
                 if var["restore"] == "object":
                     values = values.astype(object)
                 attrs = {k: _restore(v) for k, v in var["attrs"].items()}
                 target = coords if var["kind"] == "coord" else data_vars
-                target[var["name"]] = (tuple(var["dims"]), values, attrs)
+                target[var["name"]] = ArrayVariable(tuple(var["dims"]), values, attrs)
             attrs = {k: _restore(v) for k, v in header["attrs"].items()}
     except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile, EOFError):
         return None
-    return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+    return StudyArrays(coords, data_vars, attrs)

@@ -12,6 +12,8 @@ No TOML, no files and no physics here: it composes the layer-1/2 functions.
   :data:`PAPER_DIMS`.
 - :mod:`~trackdecay.study.outputs`: one function per output, in a registry.
 - :mod:`~trackdecay.study.engine`: :func:`compute_study`, a loop over that registry.
+- :mod:`~trackdecay.study.arrays`: :class:`~trackdecay.study.arrays.StudyArrays`, the
+  Dataset's variables as numpy arrays (what ``trackdecay run`` keeps of each scenario).
 
 Stable interface (other commands code against it)
 -------------------------------------------------
@@ -111,7 +113,8 @@ from trackdecay import _lazy
 
 if TYPE_CHECKING:
     from trackdecay.progress import ProgressCallback
-    from trackdecay.study.engine import compute_study, study_attrs, study_choices
+    from trackdecay.study.arrays import StudyArrays
+    from trackdecay.study.engine import compute_arrays, compute_study, study_attrs, study_choices
     from trackdecay.study.grid import PAPER_DIMS, Label, ScenarioGrid, reference_grid
     from trackdecay.study.outputs import (
         LIGHT_DAMPING_SUPPORTS,
@@ -157,9 +160,11 @@ __all__ = [
     "Output",
     "ProgressCallback",
     "ScenarioGrid",
+    "StudyArrays",
     "StudyRun",
     "StudySettings",
     "as_position",
+    "compute_arrays",
     "compute_study",
     "decay_rates",
     "frequency_sweep",
@@ -191,9 +196,11 @@ _EXPORTS = {
     "Output": "trackdecay.study.outputs",
     "ProgressCallback": "trackdecay.progress",
     "ScenarioGrid": "trackdecay.study.grid",
+    "StudyArrays": "trackdecay.study.arrays",
     "StudyRun": "trackdecay.study.outputs",
     "StudySettings": "trackdecay.study.settings",
     "as_position": "trackdecay.study.settings",
+    "compute_arrays": "trackdecay.study.engine",
     "compute_study": "trackdecay.study.engine",
     "decay_rates": "trackdecay.study.outputs",
     "frequency_sweep": "trackdecay.study.settings",

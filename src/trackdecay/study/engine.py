@@ -17,6 +17,7 @@ from trackdecay._version import __version__
 from trackdecay.decay_result import CONVERGENCE_NOTE
 from trackdecay.model import Track
 from trackdecay.progress import Progress, ProgressBar
+from trackdecay.study.arrays import StudyArrays
 from trackdecay.study.grid import ScenarioGrid
 from trackdecay.study.outputs import SNAPSHOT_RAIL_LOSS, StudyRun, selected
 from trackdecay.study.settings import StudySettings
@@ -25,7 +26,7 @@ from trackdecay.study.statistics import add_statistics
 if TYPE_CHECKING:
     import xarray as xr
 
-__all__ = ["compute_study", "study_attrs", "study_choices", "track_record"]
+__all__ = ["compute_arrays", "compute_study", "study_attrs", "study_choices", "track_record"]
 
 
 def compute_study(
@@ -53,18 +54,38 @@ def compute_study(
         requested outputs.
     """
     settings = settings or StudySettings()
+    ds = compute_arrays(grid, settings, progress, title).to_dataset()
+    if settings.random is not None and settings.random.samples is None:
+        ds = add_statistics(ds)  # a task of some realisations leaves them to its caller
+    return ds
+
+
+def compute_arrays(
+    grid: ScenarioGrid,
+    settings: StudySettings | None = None,
+    progress: Progress = True,
+    title: str = "Track decay study",
+) -> StudyArrays:
+    """The variables of :func:`compute_study`'s Dataset as numpy arrays, without xarray (a
+    Monte Carlo study's statistics are left to the Dataset).
+
+    Parameters
+    ----------
+    grid, settings, progress, title
+        As for :func:`compute_study`.
+
+    Returns
+    -------
+    StudyArrays
+    """
+    settings = settings or StudySettings()
     outputs = selected(settings.outputs)
     run = StudyRun.start(grid, settings)
     total = sum(output.tasks(run) for output in outputs)
     with ProgressBar(total, progress, unit="task") as run.bar:
         for output in outputs:
             output.compute(run)
-    import xarray as xr  # imported here: the command line starts faster
-
-    ds = xr.Dataset(run.data, coords=run.coords, attrs=study_attrs(run, title))
-    if settings.random is not None and settings.random.samples is None:
-        ds = add_statistics(ds)  # a task of some realisations leaves them to its caller
-    return ds
+    return StudyArrays.from_items(run.data, run.coords, study_attrs(run, title))
 
 
 def study_attrs(run: StudyRun, title: str) -> dict[str, Any]:
