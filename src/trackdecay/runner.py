@@ -250,6 +250,11 @@ def _dataset(result: StudyArrays | xr.Dataset) -> xr.Dataset:
     return result.to_dataset() if isinstance(result, StudyArrays) else result
 
 
+def _arrays(result: StudyArrays | xr.Dataset) -> StudyArrays:
+    """A task's result as arrays."""
+    return result if isinstance(result, StudyArrays) else StudyArrays.from_dataset(result)
+
+
 def _nest(items: list[xr.Dataset], shape: Sequence[int]) -> Any:
     if not shape:
         return items[0]
@@ -338,7 +343,7 @@ def combine(
     shared = [t for t in tasks if t.shared]
     parts: list[xr.Dataset] = []
     if per:
-        pieces = [results[t.key] for t in per]
+        pieces = [_arrays(results[t.key]) for t in per]
         stacked = _stack_grid(pieces, dims, study.grid_shape(dims)) if dims else None
         if stacked is not None:
             grid = stacked
