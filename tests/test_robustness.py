@@ -823,6 +823,37 @@ def test_long_grid_gets_a_time_notice(
     assert "1 more scenario to compute, about" in said[0]
 
 
+def test_time_notice_is_not_timed_on_the_first_scenario(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """--workers 1 said 'about 3 min (1.3 s each)' for a 5 s run: the first scenario also
+    pays the lazy imports of its outputs (scipy.signal: seconds). With three scenarios the
+    notice is timed on the second (the first made 2 s slower here)."""
+    import re
+    import time
+
+    from trackdecay import runner
+    from trackdecay import study as engine
+
+    real, calls = engine.compute_arrays, []
+
+    def slow_first(*args: object, **kwargs: object) -> engine.StudyArrays:
+        calls.append(1)
+        if len(calls) == 1:
+            time.sleep(2.0)
+        return real(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(engine, "compute_arrays", slow_first)
+    monkeypatch.setattr(runner, "TIME_NOTICE_SECONDS", 0.0)
+    said: list[str] = []
+    study = config.loads(SMALL.replace('["soft", "stiff"]', '["soft", "stiff", "cnossos-medium"]'))
+    runner.run_study(study, tmp_path / "out", progress=False, report=False, notice=said.append)
+    assert len(said) == 1
+    assert "1 more scenario to compute" in said[0]
+    each = float(re.search(r"\(([0-9.e+-]+) s each", said[0]).group(1))  # type: ignore[union-attr]
+    assert each < 1.0
+
+
 def test_study_too_large_for_memory_is_refused_before_any_folder(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
