@@ -95,7 +95,8 @@ def cache_files(repeats: int = 20) -> dict[str, tuple[float, float]]:
 
     study = config.loads(study_text(4))
     task = runner.plan(study)[0]
-    ds = runner.compute_task(task, "benchmark")
+    arrays = runner.compute_task(task, "benchmark")
+    ds = arrays.to_dataset()
     out: dict[str, tuple[float, float]] = {}
     with tempfile.TemporaryDirectory() as tmp:
         npz, nc = Path(tmp) / "c.npz", Path(tmp) / "c.nc"
@@ -109,7 +110,7 @@ def cache_files(repeats: int = 20) -> dict[str, tuple[float, float]]:
             return statistics.median(runs)
 
         out["npz (now)"] = (
-            timed(lambda: npz.write_bytes(dump_cache(ds, task.key))),
+            timed(lambda: npz.write_bytes(dump_cache(arrays, task.key))),
             timed(lambda: load_cache(npz, task.key)),
         )
         out["NetCDF (before)"] = (

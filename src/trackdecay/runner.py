@@ -49,10 +49,9 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
 
 from trackdecay import config
 from trackdecay import study as engine
@@ -67,7 +66,6 @@ from trackdecay.io import (
     tidy_tables,
 )
 from trackdecay.io.cache import SUFFIX, dump_cache, load_cache, sha256_of
-from trackdecay.io.samples import SampleStore
 from trackdecay.model import Track
 from trackdecay.progress import Progress, ProgressBar
 from trackdecay.scaleout import (
@@ -82,6 +80,11 @@ from trackdecay.study import PAPER_DIMS, REGISTRY, ScenarioGrid, StudySettings, 
 from trackdecay.study.arrays import StudyArrays
 from trackdecay.study.engine import track_record
 from trackdecay.study.statistics import add_statistics
+
+if TYPE_CHECKING:  # xarray is imported once the workers compute (see _run_locked)
+    import xarray as xr
+
+    from trackdecay.io.samples import SampleStore
 
 #: Name of the file that marks a folder written by ``trackdecay run``.
 MANIFEST = "trackdecay-run.json"
@@ -288,6 +291,8 @@ def _stack_grid(
     Datasets in the runner's use of it, in a fraction of its time, with one Dataset built
     instead of one per scenario; ``None`` when the pieces do not all have the same layout
     (then combine_nested decides)."""
+    import xarray as xr
+
     first = pieces[0]
     names = list(first.variables)
     grid = dict(zip(dims, shape, strict=True))
@@ -338,6 +343,8 @@ def combine(
     title: str,
 ) -> xr.Dataset:
     """One Dataset of the whole grid from the per-task results (see trackdecay.study)."""
+    import xarray as xr
+
     dims = tasks[0].dims if tasks else ()
     per = [t for t in tasks if not t.shared and not t.chunk]
     shared = [t for t in tasks if t.shared]
@@ -418,6 +425,8 @@ def _combine_realisations(
 ) -> xr.Dataset:
     """The realisations of every scenario: each scenario's tasks along ``sample``, then the
     scenarios over the grid."""
+    import xarray as xr
+
     by_scenario: dict[tuple[Any, ...], list[xr.Dataset]] = {}
     for t in chunks:  # plan order: scenario after scenario, realisations ascending
         by_scenario.setdefault(t.coords, []).append(_dataset(results[t.key]))
@@ -616,6 +625,7 @@ def run_study(
     scheduler: str | None = None,
     source: str | os.PathLike[str] | None = None,
     notice: Callable[[str], None] | None = None,
+    before_xarray: Callable[[], None] | None = None,
 ) -> RunResult:
     """Compute (or reuse) every scenario of ``study`` and write the results into ``out_dir``.
 
@@ -647,6 +657,11 @@ def run_study(
         Called with one line when the scenarios left will take longer than
         :data:`TIME_NOTICE_SECONDS` (timed on the second one computed, the first paying the
         lazy imports of its outputs; on the first when only one is left after it).
+    before_xarray : callable, optional
+        Called once, before the run first imports xarray: after the forked workers (if any)
+        are started, so that the import takes place while they compute (the workers keep
+        a scenario as numpy arrays and never need it). The command line tells xarray there
+        that its process holds no Dask or pint arrays.
 
     Returns
     -------
@@ -664,7 +679,7 @@ def run_study(
     with folder_lock(out):
         check_output_dir(out, force, source)  # again: another run may have finished meanwhile
         return _run_locked(study, out, tasks, run_key, heading, force, progress, report, source,
-                           notice, workers, scheduler)  # fmt: skip
+                           notice, workers, scheduler, before_xarray)  # fmt: skip
 
 
 def _run_locked(
@@ -680,11 +695,22 @@ def _run_locked(
     notice: Callable[[str], None] | None,
     workers: Workers,
     scheduler: str | None,
+    before_xarray: Callable[[], None] | None,
 ) -> RunResult:
+    def import_xarray() -> None:
+        """xarray and the NetCDF writer imported (the command's hook first), once."""
+        nonlocal before_xarray
+        if before_xarray is not None:
+            before_xarray()
+            before_xarray = None
+        import h5netcdf  # type: ignore[import-untyped]  # noqa: F401
+        import xarray  # noqa: F401
+
     manifest = _read_manifest(out)
     files = manifest.get("files")
     files = files if isinstance(files, dict) else {}
     if not force and manifest.get("run_key") == run_key and _intact(out, files):
+        import_xarray()
         try:
             done = load_dataset(out / "results.nc")
         except Exception:  # checksum right but unreadable: rebuild below
@@ -701,7 +727,12 @@ def _run_locked(
             json.dump({**record, "files": {}}, handle)
     known = manifest.get("cache")
     checksums: dict[str, str] = known if isinstance(known, dict) else {}
-    samples = SampleStore(out / SAMPLES) if any(t.chunk for t in tasks) else None
+    samples: SampleStore | None = None
+    if any(t.chunk for t in tasks):
+        from trackdecay.io.samples import SampleStore
+
+        import_xarray()
+        samples = SampleStore(out / SAMPLES)
     results: dict[str, StudyArrays | xr.Dataset] = {}
     cache: dict[str, str] = {}
     computed = reused = 0
@@ -754,10 +785,12 @@ def _run_locked(
         # the serial notice times the second task: the first also pays the lazy imports of
         # its outputs (seconds for scipy.signal); the first when only one is left after it
         timed_at = min(2, len(rest) - 1) if pool is None else 0
-        mark = time.perf_counter()
         with pool or _executor(rest, workers, scheduler) as running:
             where = running.description if rest else where
-            for n, (i, packed) in enumerate(running.map_as_completed(compute, rest), start=1):
+            finished = running.map_as_completed(compute, rest)  # forked workers: started
+            import_xarray()  # meanwhile (half a second or more of start-up)
+            mark = time.perf_counter()
+            for n, (i, packed) in enumerate(finished, start=1):
                 store(rest[i], packed)
                 now = time.perf_counter()
                 seconds, mark = now - mark, now

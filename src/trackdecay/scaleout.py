@@ -201,15 +201,21 @@ class ProcessExecutor(_Closing):
     def map_as_completed(
         self, function: Callable[[T], R], items: Sequence[T]
     ) -> Iterator[tuple[int, R]]:
-        from concurrent.futures import as_completed
-
+        """``(index, function(items[index]))`` in the order they finish; every task is
+        submitted (and the workers forked) before this returns, so that this process can do
+        other work (import xarray) while they compute."""
         if not items:
-            return
+            return iter(())
         with warnings.catch_warnings():
             # Python >= 3.12 warns about fork() in a process with threads (a progress bar's
             # monitor): the workers only compute, they take no lock of those threads
             warnings.simplefilter("ignore", DeprecationWarning)
             futures = {self._pool.submit(function, item): i for i, item in enumerate(items)}
+        return self._as_completed(futures)
+
+    def _as_completed(self, futures: dict[Any, int]) -> Iterator[tuple[int, Any]]:
+        from concurrent.futures import as_completed
+
         finished = False
         try:
             for future in as_completed(futures):

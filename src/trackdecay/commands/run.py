@@ -132,8 +132,6 @@ def _numpy_only_xarray() -> None:
 def run(args: argparse.Namespace) -> int:
     from trackdecay import config, runner
 
-    _numpy_only_xarray()
-
     study = config.load(args.study)
     out = args.output or f"{Path(args.study).stem}-results"
     runner.check_output_dir(out, args.force, args.study)
@@ -156,6 +154,7 @@ def run(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             source=args.study,
             notice=_notice,
+            before_xarray=_numpy_only_xarray,  # once the workers compute
         )
     except OSError as exc:
         raise UserError(f"cannot write into {out!r}: {exc.strerror or exc}") from exc
