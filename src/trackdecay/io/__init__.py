@@ -33,6 +33,7 @@ if TYPE_CHECKING:
         split_complex,
         tidy_tables,
         write_columns,
+        write_csv,
         write_dataset,
     )
     from trackdecay.io.measurements import Measurement, read_measurement, read_rail_spectrum
@@ -57,6 +58,7 @@ __all__ = [
     "split_complex",
     "tidy_tables",
     "write_columns",
+    "write_csv",
     "write_dataset",
 ]
 
@@ -81,6 +83,7 @@ _EXPORTS = {
     "split_complex": "trackdecay.io.datasets",
     "tidy_tables": "trackdecay.io.datasets",
     "write_columns": "trackdecay.io.datasets",
+    "write_csv": "trackdecay.io.datasets",
     "write_dataset": "trackdecay.io.datasets",
 }
 

@@ -4,11 +4,14 @@ NetCDF has no complex type, so a complex variable ``v`` is stored as two float v
 ``v_real`` and ``v_imag`` (:func:`split_complex`) and joined again on reading
 (:func:`join_complex`). The study's files use :func:`save_dataset` / :func:`load_dataset`;
 the single computations of the command line use :func:`write_dataset`; ``trackdecay run``
-writes each variable as a tidy table (:func:`tidy_tables`).
+writes each variable as a tidy table (:func:`tidy_tables`); :func:`write_csv` writes a large
+table as ``DataFrame.to_csv`` does, in a fraction of its time (the report's figure data).
 """
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import math
 import os
@@ -34,6 +37,7 @@ __all__ = [
     "split_complex",
     "tidy_tables",
     "write_columns",
+    "write_csv",
     "write_dataset",
 ]
 
@@ -266,6 +270,72 @@ def write_columns(columns: dict[str, Any], output: str, files: FileGroup | None 
             handle.write(",".join(cell(v) for v in row) + "\n")
 
     _emit(output, write, files)
+
+
+def write_csv(frame: Any, path: str | os.PathLike[str], float_format: str = "%.6g") -> None:
+    """Write a pandas table as CSV, the text of ``frame.to_csv(path, index=False,
+    float_format=float_format)`` byte for byte, several times faster on a large table.
+
+    pandas formats every float cell in a Python call of its own; here each column's distinct
+    values are formatted once (a tidy table repeats its grid coordinates, and often its
+    values across the dims a quantity does not depend on) and the rows are joined as text.
+    Floats as ``float_format`` (NaN an empty cell, ``-0.0`` keeps its sign), integers and
+    booleans as Python writes them, text quoted as the csv module quotes it (minimal). A
+    table with columns of other kinds (dates, complex numbers, ...) is left to pandas.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Written without its index.
+    path : path
+        The file; not atomic by itself (the report writes into a temporary folder).
+    float_format : str
+        ``%``-format of the float cells.
+    """
+    columns = [_csv_cells(frame.iloc[:, k].to_numpy(), float_format) for k in range(frame.shape[1])]
+    if any(cells is None for cells in columns):
+        frame.to_csv(path, index=False, float_format=float_format)
+        return
+    header = ",".join(_csv_quoted(str(name)) for name in frame.columns)
+    with open(path, "w", encoding="utf-8", newline="") as handle:
+        handle.write(header + "\n")
+        handle.writelines(",".join(row) + "\n" for row in zip(*columns))  # type: ignore[arg-type]
+
+
+def _csv_quoted(text: str) -> str:
+    """``text`` as one CSV cell: quoted where the csv module quotes it (QUOTE_MINIMAL)."""
+    if text == "":
+        return ""
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerow([text])
+    return buffer.getvalue()[:-1]
+
+
+def _csv_cells(values: np.ndarray, float_format: str) -> list[str] | None:
+    """The cells of one column as text (``None``: a kind :func:`write_csv` leaves to pandas)."""
+    import pandas as pd  # type: ignore[import-untyped]
+
+    kind = values.dtype.kind
+    if kind not in "fiubOUT":
+        return None
+    codes, distinct = pd.factorize(values)  # missing values (NaN, None) get code -1
+    distinct = np.asarray(distinct).tolist()
+    if kind == "f":
+        texts = [float_format % v for v in distinct]
+    elif kind in "iub":
+        texts = [str(v) for v in distinct]
+    elif all(isinstance(v, str) for v in distinct):
+        texts = [_csv_quoted(v) for v in distinct]
+    else:
+        return None  # numbers or other objects in an object column
+    cells = np.array([*texts, ""], dtype=object)[codes]
+    if kind == "f":
+        zero = values == 0  # factorize joins -0.0 and 0.0: each keeps its own sign
+        if zero.any():
+            negative = np.signbit(values)
+            cells[zero & negative] = float_format % -0.0
+            cells[zero & ~negative] = float_format % 0.0
+    return cells.tolist()  # type: ignore[no-any-return]
 
 
 def _emit(output: str, writer: Callable[[IO[str]], None], files: FileGroup | None) -> None:

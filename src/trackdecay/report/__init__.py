@@ -39,7 +39,7 @@ from typing import Any
 import xarray as xr
 
 from trackdecay.errors import UserError
-from trackdecay.io import publish, save_dataset
+from trackdecay.io import publish, save_dataset, write_csv
 from trackdecay.progress import Progress, ProgressBar
 from trackdecay.report import tables
 from trackdecay.report.draw import DEFAULT_STYLE, PlotStyle
@@ -360,7 +360,7 @@ def _render_one(index: int) -> tuple[str, list[Path]] | None:
         out.append(path.relative_to(tmp))
     figs.close(fig)
     data_path = tmp / "data" / f"{stem}.csv"
-    frame.to_csv(data_path, index=False, float_format="%.6g")
+    write_csv(frame, data_path, "%.6g")
     out.append(data_path.relative_to(tmp))
     return stem, out
 
@@ -482,11 +482,11 @@ def _write_tables(
         blocks += _paper_blocks(ds, effect)
     for block in blocks:
         name, frame, digits = block.name, block.frame, block.digits
-        frame.to_csv(tmp / "tables" / f"{name}.csv", index=False, float_format="%.6g")
+        write_csv(frame, tmp / "tables" / f"{name}.csv", "%.6g")
         (tmp / "tables" / f"{name}.md").write_text(tables.markdown(frame, digits) + "\n", "utf-8")
         written += [Path("tables") / f"{name}.csv", Path("tables") / f"{name}.md"]
     for name, frame in csv_only:
-        frame.to_csv(tmp / "tables" / f"{name}.csv", index=False, float_format="%.6g")
+        write_csv(frame, tmp / "tables" / f"{name}.csv", "%.6g")
         written.append(Path("tables") / f"{name}.csv")
     return blocks
 
