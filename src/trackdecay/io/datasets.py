@@ -292,14 +292,20 @@ def write_csv(frame: Any, path: str | os.PathLike[str], float_format: str = "%.6
     float_format : str
         ``%``-format of the float cells.
     """
-    columns = [_csv_cells(frame.iloc[:, k].to_numpy(), float_format) for k in range(frame.shape[1])]
-    if any(cells is None for cells in columns):
+    columns: list[list[str]] = []
+    for k in range(frame.shape[1]):
+        cells = _csv_cells(frame.iloc[:, k].to_numpy(), float_format)
+        if cells is None:  # a kind left to pandas
+            frame.to_csv(path, index=False, float_format=float_format)
+            return
+        columns.append(cells)
+    if not columns:
         frame.to_csv(path, index=False, float_format=float_format)
         return
     header = ",".join(_csv_quoted(str(name)) for name in frame.columns)
     with open(path, "w", encoding="utf-8", newline="") as handle:
         handle.write(header + "\n")
-        handle.writelines(",".join(row) + "\n" for row in zip(*columns))  # type: ignore[arg-type]
+        handle.writelines(",".join(row) + "\n" for row in zip(*columns, strict=True))
 
 
 def _csv_quoted(text: str) -> str:
@@ -335,7 +341,7 @@ def _csv_cells(values: np.ndarray, float_format: str) -> list[str] | None:
             negative = np.signbit(values)
             cells[zero & negative] = float_format % -0.0
             cells[zero & ~negative] = float_format % 0.0
-    return cells.tolist()  # type: ignore[no-any-return]
+    return cells.tolist()
 
 
 def _emit(output: str, writer: Callable[[IO[str]], None], files: FileGroup | None) -> None:
