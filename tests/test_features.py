@@ -7,6 +7,9 @@ from functools import cache
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 import trackdecay as td
 from trackdecay import features
@@ -149,3 +152,49 @@ def test_point_support_floquet_matches_the_periodic_solver() -> None:
             undamped.rail.properties, omega, undamped.support.dynamic_stiffness(omega), SHORT_BAY
         )
         assert np.array_equal(features.propagating(mu0), ~prop.stop_band)
+
+
+def _scipy_peaks(signal: np.ndarray, prominence: float) -> tuple[np.ndarray, np.ndarray]:
+    from scipy.signal import find_peaks
+
+    idx, props = find_peaks(signal, prominence=prominence)
+    return idx, props["prominences"]
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    values=hnp.arrays(
+        np.float64,
+        st.integers(0, 60),
+        # few distinct levels: flat tops, plateaus at the ends and equal neighbours are common
+        elements=st.sampled_from([-3.0, -1.0, 0.0, 0.5, 1.0, 2.0, 7.0, np.nan, np.inf]),
+    ),
+    prominence=st.sampled_from([0.0, 0.5, 1.0, 3.0]),
+)
+def test_peaks_and_prominences_are_those_of_scipy(values: np.ndarray, prominence: float) -> None:
+    """The peak finder of the main frequencies (no scipy.signal import) finds the peaks and
+    prominences of ``scipy.signal.find_peaks`` on signals with plateaus, NaN and inf."""
+    idx = features._local_maxima(values)
+    prom = features._prominences(values, idx)
+    keep = prom >= prominence
+    want_idx, want_prom = _scipy_peaks(values, prominence)
+    np.testing.assert_array_equal(idx[keep], want_idx)
+    np.testing.assert_array_equal(prom[keep], want_prom)
+
+
+def test_extrema_of_a_receptance_match_scipy() -> None:
+    """On a light-damping receptance (dB), peaks and dips with 3 dB and 0.05 dB prominence:
+    the same samples and prominences as scipy.signal.find_peaks."""
+    mid, above = _light_curves("soft", "tamped")
+    for curve in (mid, above):
+        level = features._level_db(curve)
+        for kind, signal in (("max", level), ("min", -level)):
+            for prominence in (features.LIGHT_PROMINENCE_DB, features.DAMPED_PROMINENCE_DB):
+                idx = features._local_maxima(signal)
+                prom = features._prominences(signal, idx)
+                want_idx, want_prom = _scipy_peaks(signal, prominence)
+                assert want_idx.size > 0
+                np.testing.assert_array_equal(idx[prom >= prominence], want_idx)
+                np.testing.assert_allclose(prom[prom >= prominence], want_prom, rtol=0, atol=0)
+                _, _, got = features._extrema(FREQ, level, prominence, kind)
+                np.testing.assert_array_equal(got, want_prom)

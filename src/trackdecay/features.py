@@ -82,15 +82,52 @@ def simply_supported_frequency(rail: RailProperties, span: float, mode: int = 1)
     return float(np.sqrt(s) / (2 * np.pi))
 
 
+def _local_maxima(signal: FloatArray) -> NDArray[np.intp]:
+    """Indices of the local maxima of ``signal``, shape (n_peaks,): samples higher than both
+    neighbours, a flat top counted once at its middle sample (the left one of two); none at
+    the ends. The rule of ``scipy.signal.find_peaks``."""
+    n = signal.size
+    if n < 3:
+        return np.zeros(0, dtype=np.intp)
+    # runs of equal samples (NaN never equals, so each NaN is a run of its own)
+    starts = np.flatnonzero(np.concatenate(([True], signal[1:] != signal[:-1])))
+    ends = np.concatenate((starts[1:], [n])) - 1
+    level = signal[starts]
+    peak = np.zeros(starts.size, dtype=bool)
+    peak[1:-1] = (level[1:-1] > level[:-2]) & (level[1:-1] > level[2:])
+    return np.asarray((starts[peak] + ends[peak]) // 2, dtype=np.intp)
+
+
+def _prominences(signal: FloatArray, peaks: NDArray[np.intp]) -> FloatArray:
+    """Prominence of each peak, shape (n_peaks,): its height above the higher of the two
+    lowest points on either side before the signal rises above the peak (or ends, or is
+    NaN). The rule of ``scipy.signal.peak_prominences`` without a window."""
+    out = np.empty(peaks.size, dtype=np.float64)
+    for k, i in enumerate(peaks.tolist()):
+        top = signal[i]
+        left = signal[: i + 1]
+        stop = np.flatnonzero(~(left <= top))  # not (<=): NaN stops the search too
+        left_min = left[stop[-1] + 1 :].min() if stop.size else left.min()
+        right = signal[i:]
+        stop = np.flatnonzero(~(right <= top))
+        right_min = right[: stop[0]].min() if stop.size else right.min()
+        out[k] = top - max(left_min, right_min)
+    return out
+
+
 def _extrema(
     frequency: FloatArray, level_db: FloatArray, prominence: float, kind: str
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Frequencies [Hz], levels [dB] and prominences [dB] of peaks (``kind="max"``) or dips,
-    refined by a parabola through the three points around each sample extremum."""
-    from scipy.signal import find_peaks  # here, not at the top: the command line starts faster
-
-    signal = level_db if kind == "max" else -level_db
-    idx, props = find_peaks(signal, prominence=prominence)
+    """Frequencies [Hz], levels [dB] and prominences [dB] of peaks (``kind="max"``) or dips
+    with at least ``prominence`` [dB], refined by a parabola through the three points around
+    each sample extremum. The peaks are those of ``scipy.signal.find_peaks(signal,
+    prominence=prominence)`` (tested to agree), found here without importing scipy.signal
+    (over a second of start-up)."""
+    signal = np.asarray(level_db if kind == "max" else -level_db, dtype=np.float64)
+    idx = _local_maxima(signal)
+    prominences = _prominences(signal, idx)
+    keep = prominences >= prominence
+    idx, prominences = idx[keep], prominences[keep]
     f = frequency[idx].astype(np.float64)
     level = level_db[idx].astype(np.float64)
     inner = (idx > 0) & (idx < frequency.size - 1)
@@ -102,7 +139,7 @@ def _extrema(
             shift = 0.5 * (y0 - y2) / denom
             h = 0.5 * (frequency[i + 1] - frequency[i - 1])
             f[j] = frequency[i] + shift * h
-    return f, level, np.asarray(props["prominences"], dtype=np.float64)
+    return f, level, prominences
 
 
 def _level_db(values: ArrayLike) -> FloatArray:
