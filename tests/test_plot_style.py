@@ -345,3 +345,32 @@ def test_user_grid_figures_are_named_after_what_they_show() -> None:
     assert by_name["supported_waves"].applies(ds)
     assert not by_name["supported_waves"].applies(reference)
     assert dataclasses.replace(by_name["fig02"], stem="").file_stem(ds) == "fig02"
+
+
+@pytest.mark.parametrize("height", [0.1 + 4.6, 3.0])  # 4.699999... in: a size matplotlib rounds
+def test_png_has_the_pixels_of_savefig_without_alpha(tmp_path: Path, height: float) -> None:
+    """Issue 15 item 2: the report's PNG (save_png) has the pixels, size, resolution and
+    software tag of ``savefig``; an opaque figure is written as RGB, a transparent one keeps
+    its alpha channel."""
+    from PIL import Image
+
+    fig, ax = plt.subplots(figsize=(3.3, height))
+    ax.plot([1, 10, 100], [3, 1, 2], label="β₁, k_p")
+    ax.set_xscale("log")
+    ax.legend()
+    ax.set_title("(a) pad 60 MN/m")
+    fig.savefig(tmp_path / "savefig.png", dpi=110)
+    plotting.save_png(fig, tmp_path / "ours.png", 110)
+    fig.patch.set_alpha(0.0)
+    plotting.save_png(fig, tmp_path / "clear.png", 110)
+    plt.close(fig)
+    reference, ours = Image.open(tmp_path / "savefig.png"), Image.open(tmp_path / "ours.png")
+    assert ours.mode == "RGB"  # (a size other than matplotlib's would fall back to RGBA)
+    assert ours.size == reference.size
+    np.testing.assert_array_equal(np.asarray(ours), np.asarray(reference.convert("RGB")))
+    assert np.asarray(reference)[..., 3].min() == 255  # nothing was dropped
+    assert ours.info["dpi"] == pytest.approx(reference.info["dpi"])
+    assert ours.info["Software"] == reference.info["Software"]
+    clear = Image.open(tmp_path / "clear.png")
+    assert clear.mode == "RGBA"
+    assert np.asarray(clear)[..., 3].min() < 255

@@ -29,8 +29,9 @@ axes.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -242,6 +243,43 @@ def legend_outside(ax: Axes, where: str = "right", fontsize: str = "small", **kw
             **kwargs,
         )
     return ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), fontsize=fontsize, **kwargs)
+
+
+def save_png(fig: Any, path: str | os.PathLike[str] | IO[bytes], dpi: float) -> None:
+    """Save ``fig`` as a PNG file at ``dpi``: the pixels of ``fig.savefig(path, dpi=dpi)``
+    and its metadata, without the alpha channel when every pixel is opaque (a figure on its
+    white background), which halves the time spent compressing and makes a smaller file.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : path or binary file
+    dpi : float
+        Resolution [dots per inch].
+    """
+    import io
+
+    from PIL import Image, PngImagePlugin
+
+    def pixels(inches: float) -> int:  # matplotlib's rule: truncated, unless within 1e-8
+        value = inches * dpi
+        return round(value) if abs(value - round(value)) < 1e-8 else int(value)
+
+    width, height = pixels(fig.get_figwidth()), pixels(fig.get_figheight())
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="rgba", dpi=dpi)
+    data = buffer.getvalue()
+    if len(data) != width * height * 4:  # pragma: no cover - another canvas size rule
+        fig.savefig(path, format="png", dpi=dpi)  # drawn again, as matplotlib saves it
+        return
+    image = Image.frombuffer("RGBA", (width, height), data, "raw", "RGBA", 0, 1)
+    if np.frombuffer(data, dtype=np.uint8)[3::4].min() == 255:
+        image = image.convert("RGB")
+    info = PngImagePlugin.PngInfo()
+    info.add_text(
+        "Software", f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/"
+    )
+    image.save(path, format="png", pnginfo=info, dpi=(dpi, dpi))
 
 
 # -- figures of the result objects ----------------------------------------------------------

@@ -129,7 +129,7 @@ def _summary(ds: object, elapsed: tuple[float, float], out: str) -> str:
 def run(args: argparse.Namespace) -> int:
     from trackdecay import study
     from trackdecay.io import check_output_folder
-    from trackdecay.report import check_output_dir, write_report
+    from trackdecay.report import FigureWorkers, check_output_dir, write_report
 
     check_output_folder(args.output)  # fail before computing
     check_output_dir(args.output, args.force)
@@ -141,31 +141,34 @@ def run(args: argparse.Namespace) -> int:
     settings = study.StudySettings.quick() if args.quick else study.StudySettings()
     progress = not args.no_progress
     start = time.perf_counter()
-    ds = study.compute_study(study.reference_grid(), settings, progress=progress, title=TITLE)
-    computed = time.perf_counter()
-    slips = SLIPS.format(pinned_pinned=_pinned_pinned_slip(ds))
-    notes = [("Known slips in the paper and how they were handled", slips)]
-    if args.quick:
-        notes.insert(
-            0,
-            (
-                "Reduced grid",
-                "This report was made with `--quick`: coarse frequency steps, a short TDR "
-                "partition and few points per band. The numbers are not converged.",
-            ),
-        )
-    try:
-        write_report(
-            ds,
-            args.output,
-            force=args.force,
-            progress=progress,
-            notes=notes,
-            formats=formats,
-            style=style,
-        )
-    except OSError as exc:
-        raise UserError(f"cannot write {args.output!r}: {exc.strerror or exc}") from exc
+    # the figure workers start (import matplotlib, warm up) while the study is computed
+    with FigureWorkers() as workers:
+        ds = study.compute_study(study.reference_grid(), settings, progress=progress, title=TITLE)
+        computed = time.perf_counter()
+        slips = SLIPS.format(pinned_pinned=_pinned_pinned_slip(ds))
+        notes = [("Known slips in the paper and how they were handled", slips)]
+        if args.quick:
+            notes.insert(
+                0,
+                (
+                    "Reduced grid",
+                    "This report was made with `--quick`: coarse frequency steps, a short TDR "
+                    "partition and few points per band. The numbers are not converged.",
+                ),
+            )
+        try:
+            write_report(
+                ds,
+                args.output,
+                force=args.force,
+                progress=progress,
+                notes=notes,
+                formats=formats,
+                style=style,
+                workers=workers,
+            )
+        except OSError as exc:
+            raise UserError(f"cannot write {args.output!r}: {exc.strerror or exc}") from exc
     done = time.perf_counter()
     print(_summary(ds, (computed - start, done - computed), args.output), file=sys.stdout)
     return 0

@@ -55,6 +55,7 @@ except ImportError:  # pragma: no cover - not POSIX: stale folders are left alon
 __all__ = [
     "DEFAULT_THRESHOLD",
     "FIGURE_FORMATS",
+    "FigureWorkers",
     "PlotStyle",
     "RaiseThreshold",
     "check_output_dir",
@@ -90,6 +91,7 @@ def write_report(
     formats: Sequence[str] = ("png",),
     style: PlotStyle | None = None,
     threshold: tables.RaiseThreshold | None = None,
+    workers: FigureWorkers | None = None,
 ) -> list[Path]:
     """Write tables, figures, figure data and the HTML/Markdown report of ``ds``.
 
@@ -114,6 +116,9 @@ def write_report(
     threshold : RaiseThreshold, optional
         When the dampers count as raising the TDR in a band (default
         :data:`~trackdecay.report.tables.DEFAULT_THRESHOLD`: +1 dB/m or +25 %).
+    workers : FigureWorkers, optional
+        Figure processes started earlier (before computing ``ds``, so that their start-up
+        overlaps the computation); by default two are started here.
 
     Returns
     -------
@@ -156,7 +161,9 @@ def write_report(
             step("data")
 
         figure_entries = []
-        rendered = _render_figures(ds, tmp, step, formats, style or DEFAULT_STYLE, save_data)
+        rendered = _render_figures(
+            ds, tmp, step, formats, style or DEFAULT_STYLE, save_data, workers
+        )
         for spec, stem, files_ in rendered:
             figure_entries.append(FigureEntry(stem, spec.title(ds), formats))
             written += files_
@@ -307,13 +314,15 @@ def remove_stale_temporaries(out_dir: str | os.PathLike[str]) -> list[Path]:
 
 # -- figures, drawn in worker processes that die with the parent ----------------------------
 
+#: In this process: the Dataset of the report being written and its token. In a worker: the
+#: Dataset it was last sent (or inherited when forked), kept for the next figure.
 _SHARED: dict[str, Any] = {}
 #: How often a figure worker checks that its parent is alive [s].
 PARENT_CHECK_INTERVAL = 0.25
 
 
 def _watch_parent(parent: int) -> None:
-    """Worker initializer: exit as soon as the parent process is gone.
+    """Exit as soon as the parent process is gone (a thread of each worker).
 
     A forked worker of a parent killed with SIGKILL would otherwise live on (its task pipe
     is held open by its siblings) and keep the temporary folder locked.
@@ -328,6 +337,90 @@ def _watch_parent(parent: int) -> None:
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
+def _start_worker(parent: int) -> None:
+    """Worker initializer: watch the parent, then import matplotlib and draw and save one
+    small figure as the report's figures are drawn (fonts, glyphs, tick machinery, the PNG
+    writer and xarray's array types loaded once, before the first figure is asked for)."""
+    _watch_parent(parent)
+    import io
+
+    import numpy as np
+
+    from trackdecay.plotting import frequency_axis, receptance_axis, save_png
+    from trackdecay.report.draw import _grid, _legend_below, _panel_title, _title
+
+    fig, axes = _grid(1, 1, width=3.0, height=2.0, legend_rows=1)
+    frequency = np.geomspace(10.0, 2500.0, 64)
+    axes[0, 0].plot(frequency, 1e-9 / (1 + frequency / 100.0), label="mid-span")
+    frequency_axis(axes[0, 0], 10.0, 2500.0)
+    receptance_axis(axes[0, 0], False)
+    _panel_title(axes[0, 0], 0, "k_p = 60 MN/m, β₁ η")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    _legend_below(fig, handles, labels, 1)
+    _title(fig, "warm-up")
+    save_png(fig, io.BytesIO(), FIGURE_DPI)
+    from trackdecay.report.draw import close
+
+    close(fig)
+    xr.DataArray(np.zeros(2), dims="x", coords={"x": [0.0, 1.0]}).sel(x=1.0)
+
+
+def _ready() -> int:
+    return os.getpid()
+
+
+class FigureWorkers:
+    """The processes that draw the figures of :func:`write_report`, started ahead of it.
+
+    Up to :data:`FIGURE_WORKERS` forked processes (none where the system cannot fork, or on
+    one core: the figures are then drawn in this process). Each imports matplotlib and draws
+    one small figure as soon as it starts, so that workers started before a long computation
+    have their start-up done when the figures are asked for: ``trackdecay paper`` starts them
+    before computing the study, which runs on one core. They exit as soon as their parent is
+    gone. Use as a context manager (or call :meth:`close`); pass to
+    ``write_report(..., workers=...)``, which otherwise starts its own.
+
+    Parameters
+    ----------
+    processes : int, optional
+        Number of processes (default: :data:`FIGURE_WORKERS`, at most the number of cores).
+    """
+
+    def __init__(self, processes: int | None = None) -> None:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        cores = os.cpu_count() or 1
+        self.processes = min(FIGURE_WORKERS, cores) if processes is None else int(processes)
+        #: the token of the report whose Dataset the workers inherited (forked meanwhile)
+        self.inherited = _SHARED.get("token")
+        self.pool: Any = None
+        if self.processes > 1 and "fork" in mp.get_all_start_methods():
+            with warnings.catch_warnings():
+                # Python >= 3.12 warns about fork() in a threaded process; the workers only
+                # draw figures, which is safe
+                warnings.simplefilter("ignore", DeprecationWarning)
+                self.pool = ProcessPoolExecutor(
+                    self.processes,
+                    mp_context=mp.get_context("fork"),
+                    initializer=_start_worker,
+                    initargs=(os.getpid(),),
+                )
+                self.pool.submit(_ready)  # forks them all now (a fork pool starts at once)
+
+    def __enter__(self) -> FigureWorkers:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Stop the processes (after the figures they are drawing)."""
+        if self.pool is not None:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+            self.pool = None
+
+
 def _takes_style(draw: Callable[..., Any]) -> bool:
     """Whether a draw function takes the :class:`PlotStyle` (``draw(ds, style)``); one that
     takes the Dataset alone draws in the default style."""
@@ -339,12 +432,33 @@ def _takes_style(draw: Callable[..., Any]) -> bool:
         return True
 
 
-def _render_one(index: int) -> tuple[str, list[Path]] | None:
-    """Draw figure ``index`` of FIGURES into the shared temp folder (runs in a worker)."""
+def _dataset(token: str, payload: bytes | None) -> xr.Dataset:
+    """The Dataset of report ``token``: inherited, kept from an earlier figure, or unpickled
+    from ``payload`` (workers started before it was computed)."""
+    if _SHARED.get("token") != token:
+        if payload is None:  # pragma: no cover - the parent sends it whenever needed
+            raise RuntimeError("figure worker without the study's Dataset")
+        import pickle
+
+        _SHARED.clear()
+        _SHARED.update(token=token, ds=pickle.loads(payload))
+    ds: xr.Dataset = _SHARED["ds"]
+    return ds
+
+
+def _render_one(
+    index: int,
+    token: str,
+    payload: bytes | None,
+    tmp: Path,
+    formats: tuple[str, ...],
+    style: PlotStyle,
+) -> tuple[str, list[Path]] | None:
+    """Draw figure ``index`` of FIGURES into the temp folder ``tmp`` (runs in a worker)."""
+    from trackdecay.plotting import save_png
     from trackdecay.report import figures as figs
 
-    ds, tmp = _SHARED["ds"], _SHARED["tmp"]
-    formats, style = _SHARED["formats"], _SHARED["style"]
+    ds = _dataset(token, payload)
     spec = figs.FIGURES[index]
     if not spec.applies(ds):
         return None
@@ -356,7 +470,10 @@ def _render_one(index: int) -> tuple[str, list[Path]] | None:
     out = []
     for ext in formats:
         path = tmp / "figures" / f"{stem}.{ext}"
-        fig.savefig(path, dpi=FIGURE_DPI if ext == "png" else None)
+        if ext == "png":
+            save_png(fig, path, FIGURE_DPI)
+        else:
+            fig.savefig(path)
         out.append(path.relative_to(tmp))
     figs.close(fig)
     data_path = tmp / "data" / f"{stem}.csv"
@@ -372,47 +489,45 @@ def _render_figures(
     formats: Sequence[str],
     style: PlotStyle,
     meanwhile: Callable[[], None],
+    workers: FigureWorkers | None = None,
 ) -> list[tuple[Any, str, list[Path]]]:
-    """Render every applicable figure on up to two forked worker processes; ``meanwhile``
-    runs in this process while they draw."""
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    """Render every applicable figure on the ``workers`` (started here when not given);
+    ``meanwhile`` runs in this process while they draw."""
+    import pickle
+    from concurrent.futures import as_completed
 
     from trackdecay.report import figures as figs
 
-    _SHARED.update(ds=ds, tmp=tmp, formats=tuple(formats), style=style)
-    from trackdecay.report.draw import _plt
-
-    _plt()  # import pyplot once here: the forked workers inherit it instead of each importing
+    token = secrets.token_hex(8)
+    _SHARED.clear()
+    _SHARED.update(token=token, ds=ds)
+    own = workers is None
     n = len(figs.FIGURES)
     results: dict[int, tuple[str, list[Path]] | None] = {}
-    workers = min(FIGURE_WORKERS, os.cpu_count() or 1)
     try:
-        if workers > 1 and "fork" in mp.get_all_start_methods():
-            with (
-                warnings.catch_warnings(),
-                ProcessPoolExecutor(
-                    workers,
-                    mp_context=mp.get_context("fork"),
-                    initializer=_watch_parent,
-                    initargs=(os.getpid(),),
-                ) as pool,
-            ):
-                # Python >= 3.12 warns about fork() in a threaded process; the workers only
-                # draw figures, which is safe
-                warnings.simplefilter("ignore", DeprecationWarning)
-                futures = {pool.submit(_render_one, i): i for i in range(n)}
-                meanwhile()
-                for fut in as_completed(futures):
-                    i = futures[fut]
-                    results[i] = fut.result()
-                    step(figs.FIGURES[i].name)
+        if workers is None:
+            workers = FigureWorkers()  # forked now: they inherit the Dataset
+        payload = None
+        if workers.pool is not None and workers.inherited != token:
+            # started before the Dataset existed: each task carries it (4 MB for the
+            # reference study; a worker unpickles it once)
+            payload = pickle.dumps(ds, pickle.HIGHEST_PROTOCOL)
+        job = (token, payload, tmp, tuple(formats), style)
+        if workers.pool is not None:
+            futures = {workers.pool.submit(_render_one, i, *job): i for i in range(n)}
+            meanwhile()
+            for fut in as_completed(futures):
+                i = futures[fut]
+                results[i] = fut.result()
+                step(figs.FIGURES[i].name)
         else:
             meanwhile()
             for i in range(n):
-                results[i] = _render_one(i)
+                results[i] = _render_one(i, *job)
                 step(figs.FIGURES[i].name)
     finally:
+        if own and workers is not None:
+            workers.close()
         _SHARED.clear()
     return [(figs.FIGURES[i], *r) for i, r in sorted(results.items()) if r is not None]
 
