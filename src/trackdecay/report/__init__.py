@@ -36,6 +36,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import xarray as xr
 
 from trackdecay.errors import UserError
@@ -150,19 +151,20 @@ def write_report(
         publish(tmp)  # mkdtemp makes 0700; the report gets the umask's permissions
         for sub in ("tables", "figures", "data"):
             (tmp / sub).mkdir()
-        table_blocks = _write_tables(ds, tmp, written, threshold or tables.DEFAULT_THRESHOLD)
-        step("tables")
-
         folder = tmp
+        table_blocks: list[Block] = []
 
-        def save_data() -> None:  # in the main process while the workers draw
+        def tables_and_data() -> None:  # in this process while the workers draw
+            found = _write_tables(ds, folder, written, threshold or tables.DEFAULT_THRESHOLD)
+            table_blocks.extend(found)
+            step("tables")
             save_dataset(ds, folder / "data" / "study.nc")
             written.append(Path("data/study.nc"))
             step("data")
 
         figure_entries = []
         rendered = _render_figures(
-            ds, tmp, step, formats, style or DEFAULT_STYLE, save_data, workers
+            ds, tmp, step, formats, style or DEFAULT_STYLE, tables_and_data, workers
         )
         for spec, stem, files_ in rendered:
             figure_entries.append(FigureEntry(stem, spec.title(ds), formats))
@@ -344,8 +346,6 @@ def _start_worker(parent: int) -> None:
     _watch_parent(parent)
     import io
 
-    import numpy as np
-
     from trackdecay.plotting import frequency_axis, receptance_axis, save_png
     from trackdecay.report.draw import _grid, _legend_below, _panel_title, _title
 
@@ -396,6 +396,9 @@ class FigureWorkers:
         self.inherited = _SHARED.get("token")
         self.pool: Any = None
         if self.processes > 1 and "fork" in mp.get_all_start_methods():
+            # xarray looks for dask's array type (importing dask.array, 0.5 s) once per
+            # process: here, once for all, and this process would do it when computing
+            xr.DataArray(np.zeros(1))
             with warnings.catch_warnings():
                 # Python >= 3.12 warns about fork() in a threaded process; the workers only
                 # draw figures, which is safe
@@ -494,7 +497,7 @@ def _render_figures(
     """Render every applicable figure on the ``workers`` (started here when not given);
     ``meanwhile`` runs in this process while they draw."""
     import pickle
-    from concurrent.futures import as_completed
+    from concurrent.futures import as_completed, wait
 
     from trackdecay.report import figures as figs
 
@@ -502,8 +505,11 @@ def _render_figures(
     _SHARED.clear()
     _SHARED.update(token=token, ds=ds)
     own = workers is None
-    n = len(figs.FIGURES)
+    # the longest first, so that no long figure is left for the end while the other
+    # worker waits
+    order = sorted(range(len(figs.FIGURES)), key=lambda i: -figs.FIGURES[i].weight)
     results: dict[int, tuple[str, list[Path]] | None] = {}
+    futures: dict[Any, int] = {}
     try:
         if workers is None:
             workers = FigureWorkers()  # forked now: they inherit the Dataset
@@ -514,7 +520,7 @@ def _render_figures(
             payload = pickle.dumps(ds, pickle.HIGHEST_PROTOCOL)
         job = (token, payload, tmp, tuple(formats), style)
         if workers.pool is not None:
-            futures = {workers.pool.submit(_render_one, i, *job): i for i in range(n)}
+            futures = {workers.pool.submit(_render_one, i, *job): i for i in order}
             meanwhile()
             for fut in as_completed(futures):
                 i = futures[fut]
@@ -522,12 +528,16 @@ def _render_figures(
                 step(figs.FIGURES[i].name)
         else:
             meanwhile()
-            for i in range(n):
+            for i in order:
                 results[i] = _render_one(i, *job)
                 step(figs.FIGURES[i].name)
     finally:
         if own and workers is not None:
             workers.close()
+        elif futures:  # workers of the caller: nothing of this report left running
+            for fut in futures:
+                fut.cancel()
+            wait(futures)
         _SHARED.clear()
     return [(figs.FIGURES[i], *r) for i, r in sorted(results.items()) if r is not None]
 

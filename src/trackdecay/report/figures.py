@@ -77,6 +77,9 @@ class Figure:
     """File stem on a user's grid, named after what the figure shows (default: ``name``)."""
     scope: str = "any"
     """``"reference"``: drawn only on the reference grid; ``"user"``: only on other grids."""
+    weight: float = 1.0
+    """Time to draw and save it relative to the others (measured on the reference study):
+    the figure workers take the longest first."""
 
     def file_stem(self, ds: xr.Dataset) -> str:
         """The file name (without suffix) of the figure drawn from ``ds``: the paper's
@@ -429,6 +432,8 @@ def _bay_stem(prefix: str, index: int) -> Callable[[xr.Dataset], str]:
     return stem
 
 
+#: Every figure of the report, in the page's order. The weights are the figures' drawing
+#: times on the reference study relative to a typical one (``benchmarks/figure_times.py``).
 FIGURES: tuple[Figure, ...] = (
     Figure(
         "fig02",
@@ -444,14 +449,15 @@ FIGURES: tuple[Figure, ...] = (
         "Fig. 3",
         stem=_bay_stem("receptance", 1),
     ),
-    Figure("fig04", _fig04_caption, _fig04, "Fig. 4", stem="free_rail_wavenumbers"),
-    Figure("fig05", _fig05_caption, _fig05, "Fig. 5", stem="free_rail_wave"),
+    Figure("fig04", _fig04_caption, _fig04, "Fig. 4", stem="free_rail_wavenumbers", weight=0.3),
+    Figure("fig05", _fig05_caption, _fig05, "Fig. 5", stem="free_rail_wave", weight=0.7),
     Figure(
         "fig06",
         _snapshot_caption((50.0, 110.0, 185.0, 600.0, 1135.0, 1500.0)),
         _supported_snapshots((50.0, 110.0, 185.0, 600.0, 1135.0, 1500.0), 2),
         "Fig. 6",
         scope="reference",
+        weight=1.4,
     ),
     Figure(
         "fig07",
@@ -460,6 +466,7 @@ FIGURES: tuple[Figure, ...] = (
         "Fig. 7",
         "between the anti-resonance and the high resonance",
         scope="reference",
+        weight=1.1,
     ),
     Figure(
         "supported_waves",
@@ -471,13 +478,14 @@ FIGURES: tuple[Figure, ...] = (
     Figure("fig08", _fig08_caption, _fig08, "Fig. 8", stem="wave_regimes"),
     Figure("fig09", _tdr_caption(0), _tdr_by_support(0), "Fig. 9", stem=_bay_stem("tdr", 0)),
     Figure("fig10", _tdr_caption(1), _tdr_by_support(1), "Fig. 10", stem=_bay_stem("tdr", 1)),
-    Figure("fig11", _fig11_caption, _fig11, "Fig. 11", stem="damper_transfer"),
+    Figure("fig11", _fig11_caption, _fig11, "Fig. 11", stem="damper_transfer", weight=0.7),
     Figure(
         "fig12",
         _fig12_caption(0),
         _fig12_13(0),
         "Fig. 12",
         stem=_bay_stem("receptance_dampers", 0),
+        weight=1.5,
     ),
     Figure(
         "fig13",
@@ -485,13 +493,16 @@ FIGURES: tuple[Figure, ...] = (
         _fig12_13(1),
         "Fig. 13",
         stem=_bay_stem("receptance_dampers", 1),
+        weight=1.5,
     ),
-    Figure("fig14", _fig14_caption, _fig14, "Fig. 14", stem=_bay_stem("tdr_dampers", 0)),
+    Figure(
+        "fig14", _fig14_caption, _fig14, "Fig. 14", stem=_bay_stem("tdr_dampers", 0), weight=1.2
+    ),
     Figure("fig15", _fig15_caption, _fig15, "Fig. 15", stem="tdr_dampers_two_bays"),
-    Figure("floquet", _floquet_caption, _floquet, stem=_bay_stem("tdr_floquet", 0)),
+    Figure("floquet", _floquet_caption, _floquet, stem=_bay_stem("tdr_floquet", 0), weight=1.4),
     Figure("receptance", _generic_caption("Point receptance"), _generic("receptance", False)),
     Figure("tdr", _generic_caption("Track decay rate"), _generic("tdr", True)),
-    Figure("support_stiffness", _support_caption, _support_stiffness),
+    Figure("support_stiffness", _support_caption, _support_stiffness, weight=1.8),
     Figure(
         "random_receptance",
         _random_caption("Point receptance"),
