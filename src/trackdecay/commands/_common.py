@@ -21,7 +21,7 @@ if TYPE_CHECKING:  # the parser is built without numpy and the model: see run() 
 
     from trackdecay import config as config_module
     from trackdecay.model import Track
-    from trackdecay.report.draw import PlotStyle
+    from trackdecay.report.style import PlotStyle
     from trackdecay.response import SolverInfo, WaveField
 
 

@@ -43,9 +43,9 @@ from trackdecay.errors import UserError
 from trackdecay.io import publish, save_dataset, write_csv
 from trackdecay.progress import Progress, ProgressBar
 from trackdecay.report import tables
-from trackdecay.report.draw import DEFAULT_STYLE, PlotStyle
 from trackdecay.report.markup import html_page
 from trackdecay.report.page import Block, FigureEntry, Note, compose
+from trackdecay.report.style import DEFAULT_STYLE, PlotStyle
 from trackdecay.report.tables import DEFAULT_THRESHOLD, RaiseThreshold
 
 try:

@@ -29,7 +29,6 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -48,6 +47,7 @@ from trackdecay.plotting import (
     receptance_magnitude,
     use_headless_backend,
 )
+from trackdecay.report.style import DEFAULT_STYLE, PlotStyle
 from trackdecay.study.grid import PAPER_DIMS
 from trackdecay.study.settings import position_text
 
@@ -70,19 +70,6 @@ HEADER = 0.42
 #: One row of a legend below the panels [in], and the padding around it.
 LEGEND_ROW = 0.21
 LEGEND_PAD = 0.22
-
-
-@dataclass(frozen=True)
-class PlotStyle:
-    """How the report draws a receptance (:mod:`trackdecay.plotting`)."""
-
-    receptance_db: bool = False
-    """Receptance in dB re 1 m/N (linear axis) instead of m/N on a log axis."""
-    log_frequency: bool = True
-    """Frequency on a log axis (the default) instead of a linear one."""
-
-
-DEFAULT_STYLE = PlotStyle()
 
 
 class NotApplicable(Exception):
