@@ -192,3 +192,40 @@ def test_run_command_with_stderr_in_a_file_writes_no_bar(tmp_path: Path) -> None
     text = err.read_text()
     assert "\r" not in text
     assert "%|" not in text
+
+
+def test_workers_started_before_the_study_write_the_same_report(tmp_path: Path) -> None:
+    """Issue 15 item 2: figure workers started before the Dataset exists (as trackdecay
+    paper starts them, to overlap their start-up with the computation) are sent it and
+    write the same files, byte for byte, as the workers write_report forks itself; they exit
+    when closed."""
+    from trackdecay.report import FigureWorkers
+
+    with FigureWorkers(processes=2) as workers:
+        assert workers.pool is not None
+        pids = set(workers.pool._processes)  # started at once, before the Dataset
+        assert len(pids) == 2
+        grid = study.ScenarioGrid.from_function(
+            {"dampers": ("without", "with")},
+            lambda dampers: td.reference_track(dampers=dampers == "with"),
+        )
+        settings = study.StudySettings(
+            frequency=(50.0, 1500.0, 25.0),
+            band_min=400.0,
+            band_max=1000.0,
+            partition_extent_bays=8,
+            points_per_band=2,
+            outputs=("receptance", "tdr", "support_stiffness"),
+        )
+        ds = study.compute_study(grid, settings, progress=False)
+        early = write_report(ds, tmp_path / "early", progress=False, workers=workers)
+        again = write_report(ds, tmp_path / "again", progress=False, workers=workers)
+    assert all(not _alive(pid) for pid in pids)
+    own = write_report(ds, tmp_path / "own", progress=False)
+    assert sorted(early) == sorted(own) == sorted(again)
+    figures = [p for p in own if p.suffix in (".png", ".csv") and p.parts[0] != "tables"]
+    assert any(p.suffix == ".png" for p in figures)
+    for rel in figures:
+        reference = (tmp_path / "own" / rel).read_bytes()
+        assert (tmp_path / "early" / rel).read_bytes() == reference, rel
+        assert (tmp_path / "again" / rel).read_bytes() == reference, rel

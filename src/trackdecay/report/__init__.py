@@ -17,8 +17,11 @@ folder::
 Everything is written into a temporary folder beside ``OUT`` and renamed into place at the
 end, so ``OUT`` appears whole or not at all. A non-empty ``OUT`` is only replaced with
 ``force=True``. The figures are drawn by two forked worker processes that exit as soon as
-their parent is gone; a temporary folder left by a killed run is removed by the next run
-into the same ``OUT`` (:func:`remove_stale_temporaries`), never one of a live run.
+their parent is gone (:class:`FigureWorkers`; ``trackdecay paper`` starts them before
+computing the study, so that importing matplotlib and warming up overlap the computation),
+the longest figure first; this process writes the tables and ``study.nc`` meanwhile. A
+temporary folder left by a killed run is removed by the next run into the same ``OUT``
+(:func:`remove_stale_temporaries`), never one of a live run.
 """
 
 from __future__ import annotations
@@ -236,8 +239,11 @@ class _RunLock:
 
     The lock is an ``flock`` on an open file: the system drops it when the process dies,
     however it dies (also SIGKILL), so :func:`remove_stale_temporaries` can tell the
-    folders of a dead run from those of a live one. The figure workers inherit the open
-    file, so a folder stays locked until they have exited too.
+    folders of a dead run from those of a live one. Figure workers forked by
+    :func:`write_report` inherit the open file, so a folder stays locked until they have
+    exited too; workers started earlier (:class:`FigureWorkers`) do not hold it, and exit
+    within :data:`PARENT_CHECK_INTERVAL` of their parent (a file they finish meanwhile
+    lands in a folder that the next run removes as stale).
     """
 
     def __init__(self, folder: Path) -> None:
