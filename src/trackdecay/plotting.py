@@ -157,11 +157,54 @@ def receptance_magnitude(values: ArrayLike, db: bool = False) -> NDArray[np.floa
         return np.asarray(20 * np.log10(magnitude), dtype=np.float64)
 
 
+def _in_view(locator: Any) -> Any:
+    """``locator`` giving only the ticks inside the axis's view limits (:func:`ticks_in_view`)."""
+    from matplotlib.ticker import Locator
+
+    class InView(Locator):
+        def set_axis(self, axis: Any) -> None:
+            super().set_axis(axis)
+            locator.set_axis(axis)
+
+        def __call__(self) -> Any:
+            ticks = np.asarray(locator())
+            if self.axis is None:  # pragma: no cover - matplotlib sets the axis first
+                return ticks
+            low, high = sorted(self.axis.get_view_interval())
+            slack = 1e-6 * (high - low)  # those at the limits stay: matplotlib decides
+            return ticks[(ticks >= low - slack) & (ticks <= high + slack)]
+
+        def tick_values(self, vmin: float, vmax: float) -> Any:
+            return locator.tick_values(vmin, vmax)
+
+        def view_limits(self, vmin: float, vmax: float) -> Any:
+            return locator.view_limits(vmin, vmax)
+
+        def nonsingular(self, vmin: float, vmax: float) -> Any:
+            return locator.nonsingular(vmin, vmax)
+
+    return InView()
+
+
+def ticks_in_view(axis: Any) -> None:
+    """Let the major and minor locators of ``axis`` (``ax.yaxis``) give only the ticks inside
+    its view limits; the figure is drawn the same.
+
+    matplotlib draws no tick outside the view, but makes a tick (three lines and two labels)
+    for every location a locator gives, and a log locator gives a decade more on each side:
+    of the report's figures, one tick in three was made and never drawn. Call it after
+    setting the scale and the locators.
+    """
+    axis.set_major_locator(_in_view(axis.get_major_locator()))
+    axis.set_minor_locator(_in_view(axis.get_minor_locator()))
+
+
 def log_axis_labels(axis: Any) -> None:
     """Decade labels ``10⁻⁹`` as plain text on a log ``axis`` (``ax.yaxis``), no minor
     labels."""
     from matplotlib.ticker import FuncFormatter, NullFormatter
 
+    ticks_in_view(axis)
     axis.set_major_formatter(FuncFormatter(_decade))
     axis.set_minor_formatter(NullFormatter())
 
@@ -194,7 +237,7 @@ def decay_rate_axis(ax: Axes, label: str = "TDR [dB/m]") -> None:
     from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
 
     ax.set_yscale("log")
-    ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    ax.yaxis.set_major_locator(_in_view(LogLocator(subs=(1.0, 2.0, 5.0))))
     ax.yaxis.set_major_formatter(FuncFormatter(_plain_number))
     ax.yaxis.set_minor_locator(NullLocator())
     ax.set_ylabel(label)

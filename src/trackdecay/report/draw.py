@@ -45,6 +45,7 @@ from trackdecay.plotting import (
     phase_deg,
     receptance_axis,
     receptance_magnitude,
+    ticks_in_view,
     use_headless_backend,
 )
 from trackdecay.report.style import DEFAULT_STYLE, PlotStyle
@@ -1014,6 +1015,7 @@ def _support_stiffness(
         ax.set_ylim(low, high)
         ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
         ax.yaxis.set_minor_formatter(NullFormatter())
+        ticks_in_view(ax.yaxis)
     axes[1, 0].set_ylim(bottom=0)
     axes[1, 1].set_ylim(-5, 185)
     axes[1, 1].set_yticks([0, 45, 90, 135, 180])
