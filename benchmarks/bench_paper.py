@@ -3,9 +3,9 @@ command, optionally against another git revision run by turns.
 
 Targets on the 2-core reference machine: computation (all 32 scenarios: receptances
 10-2500 Hz / 1 Hz, TDR, main frequencies, regimes, waves) <= 5 s; the whole command
-including tables, 15 figures (PNG), figure data and the report <= 8 s wall (issue 15 item 2;
+including tables, 16 figures (PNG), figure data and the report <= 8 s wall (issue 15 item 2;
 it was 12.5-20 s with SVG always written, constrained layout and an extra draw). Not a timed
-test.
+test. The time of each figure: ``benchmarks/figure_times.py``.
 
 Each run is a fresh process (``python -m trackdecay.cli paper --no-progress``), timed from
 outside: wall seconds, the CPU seconds of the process and its figure workers, and the
