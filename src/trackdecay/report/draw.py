@@ -29,7 +29,6 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -46,8 +45,10 @@ from trackdecay.plotting import (
     phase_deg,
     receptance_axis,
     receptance_magnitude,
+    ticks_in_view,
     use_headless_backend,
 )
+from trackdecay.report.style import DEFAULT_STYLE, PlotStyle
 from trackdecay.study.grid import PAPER_DIMS
 from trackdecay.study.settings import position_text
 
@@ -70,19 +71,6 @@ HEADER = 0.42
 #: One row of a legend below the panels [in], and the padding around it.
 LEGEND_ROW = 0.21
 LEGEND_PAD = 0.22
-
-
-@dataclass(frozen=True)
-class PlotStyle:
-    """How the report draws a receptance (:mod:`trackdecay.plotting`)."""
-
-    receptance_db: bool = False
-    """Receptance in dB re 1 m/N (linear axis) instead of m/N on a log axis."""
-    log_frequency: bool = True
-    """Frequency on a log axis (the default) instead of a linear one."""
-
-
-DEFAULT_STYLE = PlotStyle()
 
 
 class NotApplicable(Exception):
@@ -1027,6 +1015,7 @@ def _support_stiffness(
         ax.set_ylim(low, high)
         ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
         ax.yaxis.set_minor_formatter(NullFormatter())
+        ticks_in_view(ax.yaxis)
     axes[1, 0].set_ylim(bottom=0)
     axes[1, 1].set_ylim(-5, 185)
     axes[1, 1].set_yticks([0, 45, 90, 135, 180])
