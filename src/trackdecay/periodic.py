@@ -315,30 +315,41 @@ def _distance_keys(distances: FloatArray) -> NDArray[np.int64]:
 
 
 def _decays(
-    gamma: ComplexArray, distances: ArrayLike, known: _DecayTable | None = None
+    gamma: ComplexArray,
+    distances: ArrayLike,
+    known: _DecayTable | None = None,
+    extra: dict[int, ComplexArray] | None = None,
 ) -> ComplexArray:
     """``exp(-gamma_m d)`` for a list of distances, each distinct one (to 1e-12 m) once, and
-    none that ``known`` already holds.
+    none that ``known`` (or ``extra``: key of :func:`_distance_keys` -> value (2, n_freq))
+    already holds.
+
+    Of a few distances (at most 8) each is looked up in turn, and one that is the sum of
+    two already at hand (held or computed here) is their product, as in
+    :func:`_decay_table`: an exponential only for a distance that is neither.
 
     Parameters
     ----------
     gamma : ndarray of complex, shape (2, n_freq)
     distances : array_like, any shape ``s`` [m], >= 0
     known : _DecayTable, optional
+    extra : dict, optional
 
     Returns
     -------
     ndarray of complex, shape (*s, 2, n_freq)
     """
     d = np.asarray(distances, dtype=np.float64)
-    key = _distance_keys(d.ravel())
+    flat = d.ravel()
+    key = _distance_keys(flat)
+    if key.size <= 8:
+        return _few_decays(gamma, d, key.tolist(), known, extra)
     uniq, first, inverse = np.unique(key, return_index=True, return_inverse=True)
     found = np.zeros(uniq.size, dtype=bool)
     at = np.zeros(uniq.size, dtype=np.intp)
     if known is not None and known.keys.size:
         at = np.minimum(np.searchsorted(known.keys, uniq), known.keys.size - 1)
         found = known.keys[at] == uniq
-    flat = d.ravel()
     if uniq.size > 8:  # many distances: one vectorised exponential, then a gather
         table = np.exp(-flat[first][:, None, None] * gamma[None])
         if found.any():
@@ -353,6 +364,39 @@ def _decays(
         else:
             value = np.exp(-flat[first[u]] * gamma)
         out[inverse == u] = value
+    return out.reshape(*d.shape, *gamma.shape)
+
+
+def _few_decays(
+    gamma: ComplexArray,
+    d: FloatArray,
+    keys: list[int],
+    known: _DecayTable | None,
+    extra: dict[int, ComplexArray] | None,
+) -> ComplexArray:
+    """:func:`_decays` of a few distinct distances ``d`` with keys ``keys``."""
+    held: dict[int, ComplexArray] = {}  # values at hand: known, extra, computed here
+    if known is not None:
+        held.update(zip(known.keys.tolist(), known.values, strict=True))
+    if extra:
+        held.update(extra)
+    out = np.empty((len(keys), *gamma.shape), dtype=np.complex128)
+    done: dict[int, int] = {}  # key -> first row of out that holds it
+    for row, key in enumerate(keys):
+        if key in done:
+            out[row] = out[done[key]]
+        elif key in held:
+            out[row] = held[key]
+        elif key == 0:
+            out[row] = 1
+        else:
+            part = next((k for k in held if k and key - k in held), None)
+            if part is None:
+                np.exp(-float(d.flat[row]) * gamma, out=out[row])
+            else:
+                np.multiply(held[part], held[key - part], out=out[row])
+            held[key] = out[row]
+        done.setdefault(key, row)
     return out.reshape(*d.shape, *gamma.shape)
 
 
@@ -1513,7 +1557,12 @@ def _grid_values(
     left_going = np.ones(src.size, dtype=bool)
     left_going[0] = False  # x = 0: the incoming right-going wave only
     n_w = tables.gamma.shape[-1]
-    q = np.exp(-tables.gamma * step)[:, None, :]  # (2 modes, 1, n)
+    # exp(-gamma_m step) for both waves, (2 modes, 2 waves, n): a full-shaped factor keeps
+    # the step per point on numpy's fast path (a broadcast one doubles its cost)
+    step_decay = np.exp(-tables.gamma * step)  # (2 modes, n)
+    q = np.repeat(step_decay[:, None, :], 2, axis=1)
+    # the step's decay also serves (alone or in a sum) the distances of the entering sources
+    held = {int(_distance_keys(np.array([step]))[0]): step_decay}
     points = out
     row = 0
     for (_, t), weight in zip(grid, weights, strict=True):
@@ -1524,7 +1573,7 @@ def _grid_values(
         enter_l = [(c, int(split[c]) - 1) for c in np.flatnonzero(left_going) if split[c] > 0]
         dist = [t[i] - src[c] for c, i in enter_r] + [src[c] - t[i] for c, i in enter_l]
         dist_array = np.maximum(np.asarray(dist, dtype=np.float64), 0.0)
-        decay = _decays(tables.gamma, dist_array, tables.decays)
+        decay = _decays(tables.gamma, dist_array, tables.decays, held)
         inject_r: dict[int, ComplexArray] = {}
         for k, (c, i) in enumerate(enter_r):
             inject_r[i] = inject_r.get(i, 0) + decay[k][:, None, :] * coef[c]
