@@ -16,6 +16,7 @@ Numerical settings of the reference study's TDR (model.md §7) and how they were
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -150,6 +151,17 @@ class DecayRate:
         )
 
 
+@functools.lru_cache(maxsize=32)
+def _band_frequencies(lower: bytes, upper: bytes, points_per_band: int) -> NDArray[np.float64]:
+    """The distinct trapezoid nodes of the bands [Hz] (:func:`trackdecay.decay.band_nodes`,
+    :func:`trackdecay.decay.unique_nodes`), kept by band edges (float64 bytes) and
+    ``points_per_band``: they depend on nothing else. Read-only."""
+    nodes = decay.band_nodes(np.frombuffer(lower), np.frombuffer(upper), points_per_band)
+    frequency, _ = decay.unique_nodes(nodes)
+    frequency.flags.writeable = False
+    return frequency
+
+
 def _floquet_path(track: Track, method: Method, partition_step_bays: float) -> int | None:
     """Points per period when the closed-form Floquet sum applies, else ``None``."""
     if resolve_method(track, method) != "periodic":
@@ -191,8 +203,11 @@ def decay_rate_values(
     x0, _ = resolve_position(track, position)
     step = partition_step_bays * track.sleeper_bay
     n_points = max(2, round(partition_extent_bays / partition_step_bays))
-    nodes = decay.band_nodes(lower, upper, points_per_band)
-    frequency, _ = decay.unique_nodes(nodes)
+    frequency = _band_frequencies(
+        np.ascontiguousarray(lower, dtype=np.float64).tobytes(),
+        np.ascontiguousarray(upper, dtype=np.float64).tobytes(),
+        int(points_per_band),
+    )
     per = _floquet_path(track, method, partition_step_bays)
     if per is not None and n_points % per == 0:
         solved = solve_track(track, frequency)
