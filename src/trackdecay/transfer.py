@@ -163,9 +163,13 @@ class ScaledRail:
 
 def scaled_rail(rail: RailProperties, omega: FloatArray, length: float) -> ScaledRail:
     """:class:`ScaledRail` of ``rail`` at ``omega`` [rad/s] in units of ``length`` [m]."""
-    beta1, beta2 = wavenumbers(rail, omega)
     ei = rail.bending_stiffness
     l2 = length * length
+    scale = np.array([1.0, length, l2 / ei, l2 * length / ei], dtype=np.complex128)
+    if omega.size == 0:  # no frequency (every one in the wave basis): nothing to compute
+        empty = np.empty(omega.shape, dtype=np.complex128)
+        return ScaledRail(length, empty, empty, empty, empty, empty, scale)
+    beta1, beta2 = wavenumbers(rail, omega)
     return ScaledRail(
         length=length,
         phi=np.full(omega.shape, ei / (rail.shear_stiffness * l2), dtype=np.complex128),
@@ -173,7 +177,7 @@ def scaled_rail(rail: RailProperties, omega: FloatArray, length: float) -> Scale
         q=np.asarray(rail.translational_mass * omega**2 * l2 * l2 / ei, np.complex128),
         x_sq=np.asarray(beta1 * beta1 * l2, np.complex128),
         y_sq=np.asarray(-(beta2 * beta2) * l2, np.complex128),
-        scale=np.array([1.0, length, l2 / ei, l2 * length / ei], dtype=np.complex128),
+        scale=scale,
     )
 
 
