@@ -745,10 +745,9 @@ def _wave_eig(rail: RailProperties, cell: _WaveCell) -> tuple[ComplexArray, Comp
     lam_r = np.where(_abs2(lam_r[1]) > _abs2(lam_r[0]), lam_r[::-1], lam_r)
     lam = np.concatenate([lam_r, 1 / lam_r])  # (4, n)
     vec, doubtful = _wave_vectors(s, lam_r, cell.radiation)  # (4, 4 waves, n), (2 pairs, n)
-    for w in range(4):
-        column = vec[:, w]  # (4 components, n)
-        size2 = np.sum(_abs2(column), axis=0)
-        column *= 1 / np.sqrt(np.where(size2 > 0, size2, 1.0))
+    # unit columns, the four waves at once
+    size2 = np.sum(_abs2(vec), axis=0)  # (4 waves, n)
+    vec *= 1 / np.sqrt(np.where(size2 > 0, size2, 1.0))
 
     # a mode that radiates nothing (C_m = 0: beta1 at the cut-off of a lossless rail) keeps
     # its free waves as a Floquet pair, with multipliers exp(-+gamma_m P)
