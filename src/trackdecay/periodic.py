@@ -479,16 +479,21 @@ def _wave_cell(
     # S = diag(E, E) - diag(C, C) [UP^T; U0^T] Y [U0, UP]
     ports = [to_left[:, 0], to_left[:, 1], to_right[:, 0], to_right[:, 1]]  # (n_att, n) each
     outgoing = [to_right[:, 0], to_right[:, 1], to_left[:, 0], to_left[:, 1]]
-    rad = [c1, c2, c1, c2]
+    outward = [-c1, -c2, -c1, -c2]
     s = np.empty((4, 4, gamma.shape[-1]), dtype=np.complex128)
     for k in range(4):
         # (Y [U0, UP])_jk, then S_ik = delta_ik E - C_i sum_j outgoing_ij (Y ports)_jk
-        y_port = [sum(admittance[j, m] * ports[k][m] for m in range(n_att)) for j in range(n_att)]
+        y_port = []
+        for j in range(n_att):
+            y = admittance[j, 0] * ports[k][0]
+            for m in range(1, n_att):
+                y += admittance[j, m] * ports[k][m]
+            y_port.append(y)
         for i in range(4):
             acc = outgoing[i][0] * y_port[0]
             for j in range(1, n_att):
                 acc += outgoing[i][j] * y_port[j]
-            acc *= -rad[i]
+            acc *= outward[i]
             if i == k:
                 acc += decay[i % 2]
             s[i, k] = acc
