@@ -25,11 +25,11 @@ Before every timed call the worker empties the solvers' caches (of either tree),
 Every case runs in a worker process with ``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1`` (one
 core). With ``--baseline REF`` the ``src`` tree of that git revision is exported to a
 temporary folder and a second worker runs it; the two workers take turns call by call (this
-tree, the baseline, this tree, ...), so that both see the same load of a shared machine and
-each ratio compares neighbouring calls. Each call is timed by the wall clock and by the CPU
-time of its thread (which a loaded machine inflates less); the table gives the medians of
-``--calls`` calls and of the paired ratios, and the largest relative difference of the two
-trees' results (target 1e-10).
+tree, the baseline, then the baseline first, ...), so that both see the same load of a shared
+machine, neither always runs second, and each ratio compares neighbouring calls. Each call is
+timed by the wall clock and by the CPU time of its thread (which a loaded machine inflates
+less); the table gives the medians of ``--calls`` calls and of the paired ratios, and the
+largest relative difference of the two trees' results (target 1e-10).
 
 ``--truncated`` adds the comparison with the truncated solver (its time at N = 121 and its
 error against the periodic receptance for N = 61 ... 301).
@@ -205,10 +205,13 @@ def main() -> None:
             kind: {c: [] for c in CASES} for kind in ("wall", "cpu")
         }
         try:
-            for _ in range(args.calls):
+            for call in range(args.calls):
+                # who goes first alternates, so that no order effect (the field's 19 MB
+                # result, the caches) always falls on the same tree
+                order = list(workers.items())[:: 1 if call % 2 == 0 else -1]
                 for case in CASES:
                     # one call of each tree in turn: both see the same load
-                    got = {label: worker.time(case) for label, worker in workers.items()}
+                    got = {label: worker.time(case) for label, worker in order}
                     for label, pair in got.items():
                         times["wall"][label][case].append(pair[0])
                         times["cpu"][label][case].append(pair[1])
