@@ -315,30 +315,41 @@ def _distance_keys(distances: FloatArray) -> NDArray[np.int64]:
 
 
 def _decays(
-    gamma: ComplexArray, distances: ArrayLike, known: _DecayTable | None = None
+    gamma: ComplexArray,
+    distances: ArrayLike,
+    known: _DecayTable | None = None,
+    extra: dict[int, ComplexArray] | None = None,
 ) -> ComplexArray:
     """``exp(-gamma_m d)`` for a list of distances, each distinct one (to 1e-12 m) once, and
-    none that ``known`` already holds.
+    none that ``known`` (or ``extra``: key of :func:`_distance_keys` -> value (2, n_freq))
+    already holds.
+
+    Of a few distances (at most 8) each is looked up in turn, and one that is the sum of
+    two already at hand (held or computed here) is their product, as in
+    :func:`_decay_table`: an exponential only for a distance that is neither.
 
     Parameters
     ----------
     gamma : ndarray of complex, shape (2, n_freq)
     distances : array_like, any shape ``s`` [m], >= 0
     known : _DecayTable, optional
+    extra : dict, optional
 
     Returns
     -------
     ndarray of complex, shape (*s, 2, n_freq)
     """
     d = np.asarray(distances, dtype=np.float64)
-    key = _distance_keys(d.ravel())
+    flat = d.ravel()
+    key = _distance_keys(flat)
+    if key.size <= 8:
+        return _few_decays(gamma, d, key.tolist(), known, extra)
     uniq, first, inverse = np.unique(key, return_index=True, return_inverse=True)
     found = np.zeros(uniq.size, dtype=bool)
     at = np.zeros(uniq.size, dtype=np.intp)
     if known is not None and known.keys.size:
         at = np.minimum(np.searchsorted(known.keys, uniq), known.keys.size - 1)
         found = known.keys[at] == uniq
-    flat = d.ravel()
     if uniq.size > 8:  # many distances: one vectorised exponential, then a gather
         table = np.exp(-flat[first][:, None, None] * gamma[None])
         if found.any():
@@ -353,6 +364,39 @@ def _decays(
         else:
             value = np.exp(-flat[first[u]] * gamma)
         out[inverse == u] = value
+    return out.reshape(*d.shape, *gamma.shape)
+
+
+def _few_decays(
+    gamma: ComplexArray,
+    d: FloatArray,
+    keys: list[int],
+    known: _DecayTable | None,
+    extra: dict[int, ComplexArray] | None,
+) -> ComplexArray:
+    """:func:`_decays` of a few distinct distances ``d`` with keys ``keys``."""
+    held: dict[int, ComplexArray] = {}  # values at hand: known, extra, computed here
+    if known is not None:
+        held.update(zip(known.keys.tolist(), known.values, strict=True))
+    if extra:
+        held.update(extra)
+    out = np.empty((len(keys), *gamma.shape), dtype=np.complex128)
+    done: dict[int, int] = {}  # key -> first row of out that holds it
+    for row, key in enumerate(keys):
+        if key in done:
+            out[row] = out[done[key]]
+        elif key in held:
+            out[row] = held[key]
+        elif key == 0:
+            out[row] = 1
+        else:
+            part = next((k for k in held if k and key - k in held), None)
+            if part is None:
+                np.exp(-float(d.flat[row]) * gamma, out=out[row])
+            else:
+                np.multiply(held[part], held[key - part], out=out[row])
+            held[key] = out[row]
+        done.setdefault(key, row)
     return out.reshape(*d.shape, *gamma.shape)
 
 
@@ -435,16 +479,21 @@ def _wave_cell(
     # S = diag(E, E) - diag(C, C) [UP^T; U0^T] Y [U0, UP]
     ports = [to_left[:, 0], to_left[:, 1], to_right[:, 0], to_right[:, 1]]  # (n_att, n) each
     outgoing = [to_right[:, 0], to_right[:, 1], to_left[:, 0], to_left[:, 1]]
-    rad = [c1, c2, c1, c2]
+    outward = [-c1, -c2, -c1, -c2]
     s = np.empty((4, 4, gamma.shape[-1]), dtype=np.complex128)
     for k in range(4):
         # (Y [U0, UP])_jk, then S_ik = delta_ik E - C_i sum_j outgoing_ij (Y ports)_jk
-        y_port = [sum(admittance[j, m] * ports[k][m] for m in range(n_att)) for j in range(n_att)]
+        y_port = []
+        for j in range(n_att):
+            y = admittance[j, 0] * ports[k][0]
+            for m in range(1, n_att):
+                y += admittance[j, m] * ports[k][m]
+            y_port.append(y)
         for i in range(4):
             acc = outgoing[i][0] * y_port[0]
             for j in range(1, n_att):
                 acc += outgoing[i][j] * y_port[j]
-            acc *= -rad[i]
+            acc *= outward[i]
             if i == k:
                 acc += decay[i % 2]
             s[i, k] = acc
@@ -701,10 +750,9 @@ def _wave_eig(rail: RailProperties, cell: _WaveCell) -> tuple[ComplexArray, Comp
     lam_r = np.where(_abs2(lam_r[1]) > _abs2(lam_r[0]), lam_r[::-1], lam_r)
     lam = np.concatenate([lam_r, 1 / lam_r])  # (4, n)
     vec, doubtful = _wave_vectors(s, lam_r, cell.radiation)  # (4, 4 waves, n), (2 pairs, n)
-    for w in range(4):
-        column = vec[:, w]  # (4 components, n)
-        size2 = np.sum(_abs2(column), axis=0)
-        column *= 1 / np.sqrt(np.where(size2 > 0, size2, 1.0))
+    # unit columns, the four waves at once
+    size2 = np.sum(_abs2(vec), axis=0)  # (4 waves, n)
+    vec *= 1 / np.sqrt(np.where(size2 > 0, size2, 1.0))
 
     # a mode that radiates nothing (C_m = 0: beta1 at the cut-off of a lossless rail) keeps
     # its free waves as a Floquet pair, with multipliers exp(-+gamma_m P)
@@ -1513,7 +1561,12 @@ def _grid_values(
     left_going = np.ones(src.size, dtype=bool)
     left_going[0] = False  # x = 0: the incoming right-going wave only
     n_w = tables.gamma.shape[-1]
-    q = np.exp(-tables.gamma * step)[:, None, :]  # (2 modes, 1, n)
+    # exp(-gamma_m step) for both waves, (2 modes, 2 waves, n): a full-shaped factor keeps
+    # the step per point on numpy's fast path (a broadcast one doubles its cost)
+    step_decay = np.exp(-tables.gamma * step)  # (2 modes, n)
+    q = np.repeat(step_decay[:, None, :], 2, axis=1)
+    # the step's decay also serves (alone or in a sum) the distances of the entering sources
+    held = {int(_distance_keys(np.array([step]))[0]): step_decay}
     points = out
     row = 0
     for (_, t), weight in zip(grid, weights, strict=True):
@@ -1524,7 +1577,7 @@ def _grid_values(
         enter_l = [(c, int(split[c]) - 1) for c in np.flatnonzero(left_going) if split[c] > 0]
         dist = [t[i] - src[c] for c, i in enter_r] + [src[c] - t[i] for c, i in enter_l]
         dist_array = np.maximum(np.asarray(dist, dtype=np.float64), 0.0)
-        decay = _decays(tables.gamma, dist_array, tables.decays)
+        decay = _decays(tables.gamma, dist_array, tables.decays, held)
         inject_r: dict[int, ComplexArray] = {}
         for k, (c, i) in enumerate(enter_r):
             inject_r[i] = inject_r.get(i, 0) + decay[k][:, None, :] * coef[c]
