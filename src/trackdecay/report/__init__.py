@@ -17,8 +17,11 @@ folder::
 Everything is written into a temporary folder beside ``OUT`` and renamed into place at the
 end, so ``OUT`` appears whole or not at all. A non-empty ``OUT`` is only replaced with
 ``force=True``. The figures are drawn by two forked worker processes that exit as soon as
-their parent is gone; a temporary folder left by a killed run is removed by the next run
-into the same ``OUT`` (:func:`remove_stale_temporaries`), never one of a live run.
+their parent is gone (:class:`FigureWorkers`; ``trackdecay paper`` starts them before
+computing the study, so that importing matplotlib and warming up overlap the computation),
+the longest figure first; this process writes the tables and ``study.nc`` meanwhile. A
+temporary folder left by a killed run is removed by the next run into the same ``OUT``
+(:func:`remove_stale_temporaries`), never one of a live run.
 """
 
 from __future__ import annotations
@@ -36,15 +39,16 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import xarray as xr
 
 from trackdecay.errors import UserError
-from trackdecay.io import publish, save_dataset
+from trackdecay.io import publish, save_dataset, write_csv
 from trackdecay.progress import Progress, ProgressBar
 from trackdecay.report import tables
-from trackdecay.report.draw import DEFAULT_STYLE, PlotStyle
 from trackdecay.report.markup import html_page
 from trackdecay.report.page import Block, FigureEntry, Note, compose
+from trackdecay.report.style import DEFAULT_STYLE, PlotStyle
 from trackdecay.report.tables import DEFAULT_THRESHOLD, RaiseThreshold
 
 try:
@@ -55,6 +59,7 @@ except ImportError:  # pragma: no cover - not POSIX: stale folders are left alon
 __all__ = [
     "DEFAULT_THRESHOLD",
     "FIGURE_FORMATS",
+    "FigureWorkers",
     "PlotStyle",
     "RaiseThreshold",
     "check_output_dir",
@@ -90,6 +95,7 @@ def write_report(
     formats: Sequence[str] = ("png",),
     style: PlotStyle | None = None,
     threshold: tables.RaiseThreshold | None = None,
+    workers: FigureWorkers | None = None,
 ) -> list[Path]:
     """Write tables, figures, figure data and the HTML/Markdown report of ``ds``.
 
@@ -114,6 +120,9 @@ def write_report(
     threshold : RaiseThreshold, optional
         When the dampers count as raising the TDR in a band (default
         :data:`~trackdecay.report.tables.DEFAULT_THRESHOLD`: +1 dB/m or +25 %).
+    workers : FigureWorkers, optional
+        Figure processes started earlier (before computing ``ds``, so that their start-up
+        overlaps the computation); by default two are started here.
 
     Returns
     -------
@@ -145,18 +154,21 @@ def write_report(
         publish(tmp)  # mkdtemp makes 0700; the report gets the umask's permissions
         for sub in ("tables", "figures", "data"):
             (tmp / sub).mkdir()
-        table_blocks = _write_tables(ds, tmp, written, threshold or tables.DEFAULT_THRESHOLD)
-        step("tables")
-
         folder = tmp
+        table_blocks: list[Block] = []
 
-        def save_data() -> None:  # in the main process while the workers draw
+        def tables_and_data() -> None:  # in this process while the workers draw
+            found = _write_tables(ds, folder, written, threshold or tables.DEFAULT_THRESHOLD)
+            table_blocks.extend(found)
+            step("tables")
             save_dataset(ds, folder / "data" / "study.nc")
             written.append(Path("data/study.nc"))
             step("data")
 
         figure_entries = []
-        rendered = _render_figures(ds, tmp, step, formats, style or DEFAULT_STYLE, save_data)
+        rendered = _render_figures(
+            ds, tmp, step, formats, style or DEFAULT_STYLE, tables_and_data, workers
+        )
         for spec, stem, files_ in rendered:
             figure_entries.append(FigureEntry(stem, spec.title(ds), formats))
             written += files_
@@ -227,8 +239,11 @@ class _RunLock:
 
     The lock is an ``flock`` on an open file: the system drops it when the process dies,
     however it dies (also SIGKILL), so :func:`remove_stale_temporaries` can tell the
-    folders of a dead run from those of a live one. The figure workers inherit the open
-    file, so a folder stays locked until they have exited too.
+    folders of a dead run from those of a live one. Figure workers forked by
+    :func:`write_report` inherit the open file, so a folder stays locked until they have
+    exited too; workers started earlier (:class:`FigureWorkers`) do not hold it, and exit
+    within :data:`PARENT_CHECK_INTERVAL` of their parent (a file they finish meanwhile
+    lands in a folder that the next run removes as stale).
     """
 
     def __init__(self, folder: Path) -> None:
@@ -307,13 +322,15 @@ def remove_stale_temporaries(out_dir: str | os.PathLike[str]) -> list[Path]:
 
 # -- figures, drawn in worker processes that die with the parent ----------------------------
 
+#: In this process: the Dataset of the report being written and its token. In a worker: the
+#: Dataset it was last sent (or inherited when forked), kept for the next figure.
 _SHARED: dict[str, Any] = {}
 #: How often a figure worker checks that its parent is alive [s].
 PARENT_CHECK_INTERVAL = 0.25
 
 
 def _watch_parent(parent: int) -> None:
-    """Worker initializer: exit as soon as the parent process is gone.
+    """Exit as soon as the parent process is gone (a thread of each worker).
 
     A forked worker of a parent killed with SIGKILL would otherwise live on (its task pipe
     is held open by its siblings) and keep the temporary folder locked.
@@ -328,6 +345,91 @@ def _watch_parent(parent: int) -> None:
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
+def _start_worker(parent: int) -> None:
+    """Worker initializer: watch the parent, then import matplotlib and draw and save one
+    small figure as the report's figures are drawn (fonts, glyphs, tick machinery, the PNG
+    writer and xarray's array types loaded once, before the first figure is asked for)."""
+    _watch_parent(parent)
+    import io
+
+    from trackdecay.plotting import frequency_axis, receptance_axis, save_png
+    from trackdecay.report.draw import _grid, _legend_below, _panel_title, _title
+
+    fig, axes = _grid(1, 1, width=3.0, height=2.0, legend_rows=1)
+    frequency = np.geomspace(10.0, 2500.0, 64)
+    axes[0, 0].plot(frequency, 1e-9 / (1 + frequency / 100.0), label="mid-span")
+    frequency_axis(axes[0, 0], 10.0, 2500.0)
+    receptance_axis(axes[0, 0], False)
+    _panel_title(axes[0, 0], 0, "k_p = 60 MN/m, β₁ η")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    _legend_below(fig, handles, labels, 1)
+    _title(fig, "warm-up")
+    save_png(fig, io.BytesIO(), FIGURE_DPI)
+    from trackdecay.report.draw import close
+
+    close(fig)
+    xr.DataArray(np.zeros(2), dims="x", coords={"x": [0.0, 1.0]}).sel(x=1.0)
+
+
+def _ready() -> int:
+    return os.getpid()
+
+
+class FigureWorkers:
+    """The processes that draw the figures of :func:`write_report`, started ahead of it.
+
+    Up to :data:`FIGURE_WORKERS` forked processes (none where the system cannot fork, or on
+    one core: the figures are then drawn in this process). Each imports matplotlib and draws
+    one small figure as soon as it starts, so that workers started before a long computation
+    have their start-up done when the figures are asked for: ``trackdecay paper`` starts them
+    before computing the study, which runs on one core. They exit as soon as their parent is
+    gone. Use as a context manager (or call :meth:`close`); pass to
+    ``write_report(..., workers=...)``, which otherwise starts its own.
+
+    Parameters
+    ----------
+    processes : int, optional
+        Number of processes (default: :data:`FIGURE_WORKERS`, at most the number of cores).
+    """
+
+    def __init__(self, processes: int | None = None) -> None:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        cores = os.cpu_count() or 1
+        self.processes = min(FIGURE_WORKERS, cores) if processes is None else int(processes)
+        #: the token of the report whose Dataset the workers inherited (forked meanwhile)
+        self.inherited = _SHARED.get("token")
+        self.pool: Any = None
+        if self.processes > 1 and "fork" in mp.get_all_start_methods():
+            # xarray looks for dask's array type (importing dask.array, 0.5 s) once per
+            # process: here, once for all, and this process would do it when computing
+            xr.DataArray(np.zeros(1))
+            with warnings.catch_warnings():
+                # Python >= 3.12 warns about fork() in a threaded process; the workers only
+                # draw figures, which is safe
+                warnings.simplefilter("ignore", DeprecationWarning)
+                self.pool = ProcessPoolExecutor(
+                    self.processes,
+                    mp_context=mp.get_context("fork"),
+                    initializer=_start_worker,
+                    initargs=(os.getpid(),),
+                )
+                self.pool.submit(_ready)  # forks them all now (a fork pool starts at once)
+
+    def __enter__(self) -> FigureWorkers:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Stop the processes (after the figures they are drawing)."""
+        if self.pool is not None:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+            self.pool = None
+
+
 def _takes_style(draw: Callable[..., Any]) -> bool:
     """Whether a draw function takes the :class:`PlotStyle` (``draw(ds, style)``); one that
     takes the Dataset alone draws in the default style."""
@@ -339,12 +441,33 @@ def _takes_style(draw: Callable[..., Any]) -> bool:
         return True
 
 
-def _render_one(index: int) -> tuple[str, list[Path]] | None:
-    """Draw figure ``index`` of FIGURES into the shared temp folder (runs in a worker)."""
+def _dataset(token: str, payload: bytes | None) -> xr.Dataset:
+    """The Dataset of report ``token``: inherited, kept from an earlier figure, or unpickled
+    from ``payload`` (workers started before it was computed)."""
+    if _SHARED.get("token") != token:
+        if payload is None:  # pragma: no cover - the parent sends it whenever needed
+            raise RuntimeError("figure worker without the study's Dataset")
+        import pickle
+
+        _SHARED.clear()
+        _SHARED.update(token=token, ds=pickle.loads(payload))
+    ds: xr.Dataset = _SHARED["ds"]
+    return ds
+
+
+def _render_one(
+    index: int,
+    token: str,
+    payload: bytes | None,
+    tmp: Path,
+    formats: tuple[str, ...],
+    style: PlotStyle,
+) -> tuple[str, list[Path]] | None:
+    """Draw figure ``index`` of FIGURES into the temp folder ``tmp`` (runs in a worker)."""
+    from trackdecay.plotting import save_png
     from trackdecay.report import figures as figs
 
-    ds, tmp = _SHARED["ds"], _SHARED["tmp"]
-    formats, style = _SHARED["formats"], _SHARED["style"]
+    ds = _dataset(token, payload)
     spec = figs.FIGURES[index]
     if not spec.applies(ds):
         return None
@@ -356,11 +479,14 @@ def _render_one(index: int) -> tuple[str, list[Path]] | None:
     out = []
     for ext in formats:
         path = tmp / "figures" / f"{stem}.{ext}"
-        fig.savefig(path, dpi=FIGURE_DPI if ext == "png" else None)
+        if ext == "png":
+            save_png(fig, path, FIGURE_DPI)
+        else:
+            fig.savefig(path)
         out.append(path.relative_to(tmp))
     figs.close(fig)
     data_path = tmp / "data" / f"{stem}.csv"
-    frame.to_csv(data_path, index=False, float_format="%.6g")
+    write_csv(frame, data_path, "%.6g")
     out.append(data_path.relative_to(tmp))
     return stem, out
 
@@ -372,47 +498,52 @@ def _render_figures(
     formats: Sequence[str],
     style: PlotStyle,
     meanwhile: Callable[[], None],
+    workers: FigureWorkers | None = None,
 ) -> list[tuple[Any, str, list[Path]]]:
-    """Render every applicable figure on up to two forked worker processes; ``meanwhile``
-    runs in this process while they draw."""
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    """Render every applicable figure on the ``workers`` (started here when not given);
+    ``meanwhile`` runs in this process while they draw."""
+    import pickle
+    from concurrent.futures import as_completed, wait
 
     from trackdecay.report import figures as figs
 
-    _SHARED.update(ds=ds, tmp=tmp, formats=tuple(formats), style=style)
-    from trackdecay.report.draw import _plt
-
-    _plt()  # import pyplot once here: the forked workers inherit it instead of each importing
-    n = len(figs.FIGURES)
+    token = secrets.token_hex(8)
+    _SHARED.clear()
+    _SHARED.update(token=token, ds=ds)
+    own = workers is None
+    # the longest first, so that no long figure is left for the end while the other
+    # worker waits
+    order = sorted(range(len(figs.FIGURES)), key=lambda i: -figs.FIGURES[i].weight)
     results: dict[int, tuple[str, list[Path]] | None] = {}
-    workers = min(FIGURE_WORKERS, os.cpu_count() or 1)
+    futures: dict[Any, int] = {}
     try:
-        if workers > 1 and "fork" in mp.get_all_start_methods():
-            with (
-                warnings.catch_warnings(),
-                ProcessPoolExecutor(
-                    workers,
-                    mp_context=mp.get_context("fork"),
-                    initializer=_watch_parent,
-                    initargs=(os.getpid(),),
-                ) as pool,
-            ):
-                # Python >= 3.12 warns about fork() in a threaded process; the workers only
-                # draw figures, which is safe
-                warnings.simplefilter("ignore", DeprecationWarning)
-                futures = {pool.submit(_render_one, i): i for i in range(n)}
-                meanwhile()
-                for fut in as_completed(futures):
-                    i = futures[fut]
-                    results[i] = fut.result()
-                    step(figs.FIGURES[i].name)
+        if workers is None:
+            workers = FigureWorkers()  # forked now: they inherit the Dataset
+        payload = None
+        if workers.pool is not None and workers.inherited != token:
+            # started before the Dataset existed: each task carries it (4 MB for the
+            # reference study; a worker unpickles it once)
+            payload = pickle.dumps(ds, pickle.HIGHEST_PROTOCOL)
+        job = (token, payload, tmp, tuple(formats), style)
+        if workers.pool is not None:
+            futures = {workers.pool.submit(_render_one, i, *job): i for i in order}
+            meanwhile()
+            for fut in as_completed(futures):
+                i = futures[fut]
+                results[i] = fut.result()
+                step(figs.FIGURES[i].name)
         else:
             meanwhile()
-            for i in range(n):
-                results[i] = _render_one(i)
+            for i in order:
+                results[i] = _render_one(i, *job)
                 step(figs.FIGURES[i].name)
     finally:
+        if own and workers is not None:
+            workers.close()
+        elif futures:  # workers of the caller: nothing of this report left running
+            for fut in futures:
+                fut.cancel()
+            wait(futures)
         _SHARED.clear()
     return [(figs.FIGURES[i], *r) for i, r in sorted(results.items()) if r is not None]
 
@@ -482,11 +613,11 @@ def _write_tables(
         blocks += _paper_blocks(ds, effect)
     for block in blocks:
         name, frame, digits = block.name, block.frame, block.digits
-        frame.to_csv(tmp / "tables" / f"{name}.csv", index=False, float_format="%.6g")
+        write_csv(frame, tmp / "tables" / f"{name}.csv", "%.6g")
         (tmp / "tables" / f"{name}.md").write_text(tables.markdown(frame, digits) + "\n", "utf-8")
         written += [Path("tables") / f"{name}.csv", Path("tables") / f"{name}.md"]
     for name, frame in csv_only:
-        frame.to_csv(tmp / "tables" / f"{name}.csv", index=False, float_format="%.6g")
+        write_csv(frame, tmp / "tables" / f"{name}.csv", "%.6g")
         written.append(Path("tables") / f"{name}.csv")
     return blocks
 
