@@ -128,9 +128,13 @@ def _summary(ds: object, elapsed: tuple[float, float], out: str) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from trackdecay import study
+    from trackdecay.commands.run import _numpy_only_xarray
     from trackdecay.io import check_output_folder
     from trackdecay.report import FigureWorkers, check_output_dir, write_report
 
+    # numpy data only: xarray's first look for Dask arrays and pint quantities imports
+    # neither here (nor in the figure workers forked from here)
+    _numpy_only_xarray()
     check_output_folder(args.output)  # fail before computing
     check_output_dir(args.output, args.force)
     formats, style = figure_options(args)
@@ -141,9 +145,11 @@ def run(args: argparse.Namespace) -> int:
     settings = study.StudySettings.quick() if args.quick else study.StudySettings()
     progress = not args.no_progress
     start = time.perf_counter()
-    # the figure workers start (import matplotlib, warm up) while the study is computed
+    # the figure workers start (import matplotlib, warm up), compute the scenarios, then draw
     with FigureWorkers() as workers:
-        ds = study.compute_study(study.reference_grid(), settings, progress=progress, title=TITLE)
+        ds = study.compute_study(
+            study.reference_grid(), settings, progress=progress, title=TITLE, executor=workers
+        )
         computed = time.perf_counter()
         slips = SLIPS.format(pinned_pinned=_pinned_pinned_slip(ds))
         notes = [("Known slips in the paper and how they were handled", slips)]

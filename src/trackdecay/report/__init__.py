@@ -35,9 +35,9 @@ import tempfile
 import threading
 import time
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import xarray as xr
@@ -66,6 +66,9 @@ __all__ = [
     "remove_stale_temporaries",
     "write_report",
 ]
+
+T = TypeVar("T")
+R = TypeVar("R")
 
 #: Resolution of the PNG figures [dots per inch].
 FIGURE_DPI = 110
@@ -348,7 +351,12 @@ def _watch_parent(parent: int) -> None:
 def _start_worker(parent: int) -> None:
     """Worker initializer: watch the parent, then import matplotlib and draw and save one
     small figure as the report's figures are drawn (fonts, glyphs, tick machinery, the PNG
-    writer and xarray's array types loaded once, before the first figure is asked for)."""
+    writer and xarray's array types loaded once, before the first figure is asked for).
+    Ctrl-C and SIGTERM are left to the parent, which stops the workers."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _watch_parent(parent)
     import io
 
@@ -416,12 +424,61 @@ class FigureWorkers:
                     initargs=(os.getpid(),),
                 )
                 self.pool.submit(_ready)  # forks them all now (a fork pool starts at once)
+        #: where :meth:`map_as_completed` runs tasks (:class:`trackdecay.scaleout.Executor`)
+        self.description = (
+            f"{self.processes} figure processes" if self.pool is not None else "serial"
+        )
 
     def __enter__(self) -> FigureWorkers:
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    def map_as_completed(
+        self, function: Callable[[T], R], items: Sequence[T]
+    ) -> Iterator[tuple[int, R]]:
+        """``(index, function(items[index]))`` for every item, in the order they finish, on
+        the processes and in this process (:class:`trackdecay.scaleout.Executor`), so that
+        ``trackdecay paper`` computes the study on them before they draw.
+
+        The processes take the items from the front; this process, which would only wait,
+        takes those not yet started from the back (while the processes still warm up, it is
+        the only one computing). The function and the items are pickled to the processes
+        and the results back, so a result is the same bit for bit wherever it was computed.
+        A task's exception is raised here, and any exit before the last result cancels the
+        tasks not yet started.
+        """
+        if self.pool is None:
+            for index, item in enumerate(items):
+                yield index, function(item)
+            return
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        futures = [self.pool.submit(function, item) for item in items]
+        waiting = set(futures)
+        index_of = {future: i for i, future in enumerate(futures)}
+        last = len(futures) - 1
+        finished = False
+        try:
+            while waiting:
+                done = [f for f in waiting if f.done()]
+                if not done and last >= 0 and futures[last].cancel():
+                    waiting.discard(futures[last])  # not started: computed here
+                    yield last, function(items[last])
+                    last -= 1
+                    continue
+                if not done:
+                    done = list(wait(waiting, return_when=FIRST_COMPLETED).done)
+                for future in sorted(done, key=index_of.__getitem__):
+                    waiting.discard(future)
+                    yield index_of[future], future.result()
+            finished = True
+        finally:
+            if not finished:
+                for future in futures:
+                    future.cancel()
+                wait(futures)
 
     def close(self) -> None:
         """Stop the processes (after the figures they are drawing)."""

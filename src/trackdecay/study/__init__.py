@@ -45,9 +45,11 @@ Stable interface (other commands code against it)
     ``StudySettings.quick()`` is a reduced grid for tests (coarse frequency step, short
     partition, few points per band).
 
-``compute_study(grid, settings=StudySettings(), progress=True) -> xarray.Dataset``
+``compute_study(grid, settings, progress=True, title=..., executor=None) -> xarray.Dataset``
     ``progress``: ``True`` (tqdm bar on stderr), ``False``, or a callable ``(n_done, n_total,
-    label)``. Returns one Dataset; ``G`` below stands for the grid dims in ``grid.dims`` order.
+    label)``. ``executor``: where the per-scenario computations run (an
+    :class:`~trackdecay.scaleout.Executor`; ``None``: this process), the same numbers bit
+    for bit. Returns one Dataset; ``G`` below stands for the grid dims in ``grid.dims`` order.
 
     Coordinates: every grid dim; ``position`` (str); ``frequency`` [Hz]; ``band`` (nominal
     [Hz]) with ``band_lower``, ``band_upper``, ``band_centre`` (band) [Hz]; ``feature`` =

@@ -25,6 +25,8 @@ from trackdecay.study.statistics import add_statistics
 if TYPE_CHECKING:
     import xarray as xr
 
+    from trackdecay.scaleout import Executor
+
 __all__ = ["compute_study", "study_attrs", "study_choices", "track_record"]
 
 
@@ -33,6 +35,7 @@ def compute_study(
     settings: StudySettings | None = None,
     progress: Progress = True,
     title: str = "Track decay study",
+    executor: Executor | None = None,
 ) -> xr.Dataset:
     """Run every scenario of ``grid``; see :mod:`trackdecay.study` for the Dataset layout.
 
@@ -45,6 +48,10 @@ def compute_study(
         tqdm bar on stderr, nothing, or ``callback(n_done, n_total, label)``.
     title : str
         Stored as the ``title`` attribute (the report's heading).
+    executor : Executor, optional
+        Where the outputs' per-scenario computations run (:mod:`trackdecay.scaleout`, or
+        :class:`trackdecay.report.FigureWorkers`); the Dataset is the same, bit for bit, as
+        the one computed in this process (the default).
 
     Returns
     -------
@@ -55,6 +62,7 @@ def compute_study(
     settings = settings or StudySettings()
     outputs = selected(settings.outputs)
     run = StudyRun.start(grid, settings)
+    run.executor = executor
     total = sum(output.tasks(run) for output in outputs)
     with ProgressBar(total, progress, unit="task") as run.bar:
         for output in outputs:

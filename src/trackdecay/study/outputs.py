@@ -28,9 +28,9 @@ import dataclasses
 import functools
 import math
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -55,6 +55,12 @@ from trackdecay.response import (
 from trackdecay.study.grid import Label, ScenarioGrid
 from trackdecay.study.settings import OUTPUTS, StudySettings, as_position
 from trackdecay.timoshenko import RailProperties, wavenumbers
+
+if TYPE_CHECKING:
+    from trackdecay.scaleout import Executor
+
+T = TypeVar("T")
+R = TypeVar("R")
 
 __all__ = [
     "LIGHT_DAMPING_SUPPORTS",
@@ -108,6 +114,9 @@ class StudyRun:
         :meth:`~trackdecay.response.SolverInfo.describe` of every response computed.
     receptance : ndarray of complex, shape (n_scenario, n_position, n_freq), or None
         The study-damping receptance, once the ``receptance`` output has run [m/N].
+    executor : Executor, optional
+        Where :meth:`each` runs the outputs' per-scenario (and per-track) computations
+        (:mod:`trackdecay.scaleout`; ``None``: in this process, in order).
     """
 
     grid: ScenarioGrid
@@ -121,6 +130,7 @@ class StudyRun:
     coords: dict[str, Any] = field(default_factory=dict)
     solvers: set[str] = field(default_factory=set)
     receptance: NDArray[np.complex128] | None = None
+    executor: Executor | None = None
 
     @classmethod
     def start(cls, grid: ScenarioGrid, settings: StudySettings) -> StudyRun:
@@ -172,6 +182,27 @@ class StudyRun:
     def bare_tracks(self) -> list[Track]:
         """The distinct bare tracks of the grid, in scenario order."""
         return list(dict.fromkeys(self.bare.values()))
+
+    def each(
+        self, function: Callable[[T], R], items: Sequence[T], labels: Sequence[str] | None = None
+    ) -> list[R]:
+        """``function(item)`` for every item, on :attr:`executor`, in the order of ``items``.
+
+        ``function`` is a module-level function and the items plain picklable values, so
+        that a result computed on another process is the same, bit for bit. With ``labels``
+        every item that finishes is one progress step of that label.
+        """
+        found: Iterator[tuple[int, R]]
+        if self.executor is None:
+            found = enumerate(map(function, items))
+        else:
+            found = self.executor.map_as_completed(function, items)
+        results: dict[int, R] = {}
+        for index, value in found:
+            results[index] = value
+            if labels is not None:
+                self.bar.step(labels[index])
+        return [results[i] for i in range(len(items))]
 
     def add(self, name: str, dims: Sequence[str], values: Any, attrs: dict[str, Any]) -> None:
         """A data variable over ``dims`` (none of them a grid dim)."""
@@ -334,16 +365,29 @@ def _per_scenario_and_position(run: StudyRun) -> int:
     return len(run.keys) * len(run.positions)
 
 
+def _receptance_of(
+    item: tuple[Track, NDArray[np.float64], str, Method],
+) -> tuple[NDArray[np.complex128], str]:
+    """Point receptance of ``(track, frequency, position, method)`` and its solver."""
+    track, frequency, position, method = item
+    r = receptance(track, frequency, as_position(position), method=method)
+    return r.values, r.solver.describe()
+
+
 def _receptance(run: StudyRun) -> None:
     rec = np.full((len(run.keys), len(run.positions), run.frequency.size), np.nan + 0j)
-    for i, key in enumerate(run.keys):
-        for j, pos in enumerate(run.positions):
-            r = receptance(
-                run.grid.tracks[key], run.frequency, as_position(pos), method=run.settings.method
-            )
-            rec[i, j] = r.values
-            run.solvers.add(r.solver.describe())
-            run.bar.step(f"receptance {key} {pos}")
+    pairs = [(i, j) for i in range(len(run.keys)) for j in range(len(run.positions))]
+    found = run.each(
+        _receptance_of,
+        [
+            (run.grid.tracks[run.keys[i]], run.frequency, run.positions[j], run.settings.method)
+            for i, j in pairs
+        ],
+        [f"receptance {run.keys[i]} {run.positions[j]}" for i, j in pairs],
+    )
+    for (i, j), (values, solver) in zip(pairs, found, strict=True):
+        rec[i, j] = values
+        run.solvers.add(solver)
     run.receptance = rec
     run.add_per_scenario(
         "receptance",
@@ -353,32 +397,58 @@ def _receptance(run: StudyRun) -> None:
     )
 
 
+def _decay_rates_of(
+    item: tuple[Track, str, StudySettings, NDArray[np.float64], NDArray[np.float64]],
+) -> tuple[NDArray[np.float64], str]:
+    return decay_rates(*item)
+
+
 def _tdr(run: StudyRun) -> None:
     tdr = np.empty((len(run.keys), len(run.positions), len(run.bands)))
-    for i, key in enumerate(run.keys):
-        for j, pos in enumerate(run.positions):
-            tdr[i, j], solver = decay_rates(
-                run.grid.tracks[key], pos, run.settings, run.bands.lower, run.bands.upper
+    pairs = [(i, j) for i in range(len(run.keys)) for j in range(len(run.positions))]
+    found = run.each(
+        _decay_rates_of,
+        [
+            (
+                run.grid.tracks[run.keys[i]],
+                run.positions[j],
+                run.settings,
+                run.bands.lower,
+                run.bands.upper,
             )
-            run.solvers.add(solver)
-            run.bar.step(f"TDR {key} {pos}")
+            for i, j in pairs
+        ],
+        [f"TDR {run.keys[i]} {run.positions[j]}" for i, j in pairs],
+    )
+    for (i, j), (values, solver) in zip(pairs, found, strict=True):
+        tdr[i, j] = values
+        run.solvers.add(solver)
     run.add_per_scenario(
         "tdr", ("position", "band"), tdr, {"units": "dB/m", "long_name": "track decay rate"}
     )
 
 
+def _light_main_frequencies(
+    item: tuple[Track, NDArray[np.float64], Method],
+) -> features.MainFrequencies:
+    """Main frequencies of ``(track, frequency, method)`` from its light-damping curves."""
+    track, frequency, method = item
+    midspan, above_sleeper = (
+        _light_receptance(track, frequency, pos, method) for pos in NAMED_POSITIONS
+    )
+    span = features.simply_supported_frequency(track.rail.properties, track.sleeper_bay)
+    return features.main_frequencies(frequency, midspan, above_sleeper, span_frequency=span)
+
+
 def _main_frequencies(run: StudyRun) -> None:
     frequency, method = run.frequency, run.settings.method
-    light_of: dict[Track, features.MainFrequencies] = {}
-    for track in run.bare_tracks:
-        midspan, above_sleeper = (
-            _light_receptance(track, frequency, pos, method) for pos in NAMED_POSITIONS
-        )
-        span = features.simply_supported_frequency(track.rail.properties, track.sleeper_bay)
-        light_of[track] = features.main_frequencies(
-            frequency, midspan, above_sleeper, span_frequency=span
-        )
-        run.bar.step("main frequencies")
+    bare = run.bare_tracks
+    found = run.each(
+        _light_main_frequencies,
+        [(track, frequency, method) for track in bare],
+        ["main frequencies"] * len(bare),
+    )
+    light_of = dict(zip(bare, found, strict=True))
     main = np.array([light_of[run.bare[k]].as_array() for k in run.keys])
     run.add_per_scenario(
         "main_frequency",
@@ -416,9 +486,17 @@ def _main_frequencies(run: StudyRun) -> None:
     run.coords["damped_feature"] = list(features.DAMPED_FEATURES)
 
 
+def _pass_band(item: tuple[Track, NDArray[np.float64]]) -> NDArray[np.bool_]:
+    """Whether each frequency of ``(track, frequency)`` is in a pass band, shape (n_freq,)."""
+    track, frequency = item
+    return ~np.asarray(propagation(track, frequency).stop_band)
+
+
 def _regimes(run: StudyRun) -> None:
     # pass bands of the bare undamped track from the Floquet solution (model.md §10)
-    flags = {t: ~np.asarray(propagation(t, run.frequency).stop_band) for t in run.bare_tracks}
+    bare = run.bare_tracks
+    found = run.each(_pass_band, [(t, run.frequency) for t in bare])
+    flags = dict(zip(bare, found, strict=True))
     regime = np.array([flags[run.bare[k]] for k in run.keys]).astype(np.int8)
     run.add_per_scenario(
         "wave_regime",
@@ -432,13 +510,21 @@ def _regimes(run: StudyRun) -> None:
     )
 
 
+def _principal_decay_rate(item: tuple[Track, NDArray[np.float64]]) -> NDArray[np.float64]:
+    """Principal Floquet wave's decay 8.686 Re(mu) / period of ``(track, omega)`` [dB/m],
+    shape (n_freq,) (periodic.md), damped track."""
+    track, omega = item
+    mu = floquet_constants(track, omega)
+    values: NDArray[np.float64] = decay.DB_PER_NEPER * mu[:, 0].real / track.period
+    return values
+
+
 def _propagation(run: StudyRun) -> None:
     omega = 2 * np.pi * run.frequency
     decay_db = np.empty((len(run.keys), run.frequency.size))
-    for i, track in enumerate(run.tracks):
-        # principal wave 8.686 Re(mu) / period (periodic.md), damped track
-        mu = floquet_constants(track, omega)
-        decay_db[i] = decay.DB_PER_NEPER * mu[:, 0].real / track.period
+    found = run.each(_principal_decay_rate, [(track, omega) for track in run.tracks])
+    for i, values in enumerate(found):
+        decay_db[i] = values
     run.add_per_scenario(
         "principal_decay_rate",
         ("frequency",),
