@@ -170,3 +170,26 @@ def test_bad_scenario_grid_is_rejected() -> None:
         study.ScenarioGrid.from_function({"position": ("a",)}, lambda position: reference_track())
     with pytest.raises(ValueError, match="unknown"):
         study.StudySettings(outputs=("receptance", "noise"))
+
+
+def test_scenarios_on_the_workers_give_the_serial_report(
+    paper_run: tuple[Path, int, str], tmp_path: Path
+) -> None:
+    """Issue 15 item 2: `trackdecay paper` computes the scenarios on its figure workers and
+    in its own process; the report is the one of the study computed serially, byte for byte
+    (study.nc, every table and figure data file, the PNG files, the pages)."""
+    from trackdecay.commands import paper
+
+    out, status, _ = paper_run
+    assert status == 0
+    ds = study.compute_study(
+        study.reference_grid(), study.StudySettings.quick(), progress=False, title=paper.TITLE
+    )
+    serial = tmp_path / "serial"
+    written = write_report(ds, serial, progress=False, notes=paper.report_notes(ds, True))
+    files = sorted(str(p) for p in out.rglob("*") if p.is_file())
+    assert sorted(str(out / p) for p in written) == files
+    assert any(f.endswith("study.nc") for f in files)
+    assert any(f.endswith(".png") for f in files)
+    for rel in written:
+        assert (out / rel).read_bytes() == (serial / rel).read_bytes(), rel

@@ -11,6 +11,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -229,3 +230,73 @@ def test_workers_started_before_the_study_write_the_same_report(tmp_path: Path) 
         reference = (tmp_path / "own" / rel).read_bytes()
         assert (tmp_path / "early" / rel).read_bytes() == reference, rel
         assert (tmp_path / "again" / rel).read_bytes() == reference, rel
+
+
+def _fails_on_three(value: int) -> int:
+    if value == 3:
+        raise ValueError("task 3 failed")
+    return value * value
+
+
+def _small_study() -> tuple[study.ScenarioGrid, study.StudySettings]:
+    grid = study.ScenarioGrid.from_function(
+        {"pad": ("soft", "stiff"), "dampers": ("without", "with")},
+        lambda pad, dampers: td.reference_track(pad=pad, dampers=dampers == "with"),
+    )
+    settings = study.StudySettings(
+        frequency=(50.0, 1500.0, 25.0),
+        band_min=400.0,
+        band_max=1000.0,
+        partition_extent_bays=8,
+        points_per_band=2,
+    )
+    return grid, settings
+
+
+def _same_bits(a: Any, b: Any) -> None:
+    assert list(a.variables) == list(b.variables)
+    for name in a.variables:
+        assert a[name].dims == b[name].dims, name
+        assert a[name].dtype == b[name].dtype, name
+        if a[name].dtype.kind == "O":
+            assert a[name].values.tolist() == b[name].values.tolist(), name
+        else:
+            assert a[name].values.tobytes() == b[name].values.tobytes(), name
+        assert a[name].attrs == b[name].attrs, name
+    assert a.attrs == b.attrs
+
+
+def test_scenarios_on_other_processes_are_the_serial_study_bit_for_bit() -> None:
+    """Issue 15 item 2: compute_study on the figure workers (with this process taking tasks
+    too) and on forked processes gives the serial Dataset bit for bit, with one progress
+    step per scenario and position as serially."""
+    from trackdecay.report import FigureWorkers
+    from trackdecay.scaleout import ProcessExecutor
+
+    grid, settings = _small_study()
+    steps: list[str] = []
+    serial = study.compute_study(grid, settings, progress=lambda n, t, label: steps.append(label))
+    assert sum("TDR" in s for s in steps) == 4 * len(settings.positions)
+    with FigureWorkers(processes=2) as workers:
+        assert workers.pool is not None
+        shared: list[str] = []
+        on_workers = study.compute_study(
+            grid, settings, progress=lambda n, t, label: shared.append(label), executor=workers
+        )
+    assert sorted(shared) == sorted(steps)
+    _same_bits(serial, on_workers)
+    with ProcessExecutor(2) as pool:
+        forked = study.compute_study(grid, settings, progress=False, executor=pool)
+    _same_bits(serial, forked)
+
+
+def test_a_failed_task_on_the_workers_is_raised_and_the_rest_cancelled() -> None:
+    """A task's exception reaches the caller as itself; the workers stay usable (the next
+    report or study runs on them)."""
+    from trackdecay.report import FigureWorkers
+
+    with FigureWorkers(processes=2) as workers:
+        with pytest.raises(ValueError, match="task 3 failed"):
+            dict(workers.map_as_completed(_fails_on_three, list(range(40))))
+        found = dict(workers.map_as_completed(_fails_on_three, [0, 1, 2, 4]))
+    assert found == {0: 0, 1: 1, 2: 4, 3: 16}

@@ -107,6 +107,22 @@ def _pinned_pinned_slip(ds: Any) -> str:
     )
 
 
+def report_notes(ds: Any, quick: bool) -> list[tuple[str, str]]:
+    """The report's extra sections: the paper's slips (and the reduced grid's warning)."""
+    slips = SLIPS.format(pinned_pinned=_pinned_pinned_slip(ds))
+    notes = [("Known slips in the paper and how they were handled", slips)]
+    if quick:
+        notes.insert(
+            0,
+            (
+                "Reduced grid",
+                "This report was made with `--quick`: coarse frequency steps, a short TDR "
+                "partition and few points per band. The numbers are not converged.",
+            ),
+        )
+    return notes
+
+
 def _summary(ds: object, elapsed: tuple[float, float], out: str) -> str:
     from trackdecay.report import tables
 
@@ -151,24 +167,13 @@ def run(args: argparse.Namespace) -> int:
             study.reference_grid(), settings, progress=progress, title=TITLE, executor=workers
         )
         computed = time.perf_counter()
-        slips = SLIPS.format(pinned_pinned=_pinned_pinned_slip(ds))
-        notes = [("Known slips in the paper and how they were handled", slips)]
-        if args.quick:
-            notes.insert(
-                0,
-                (
-                    "Reduced grid",
-                    "This report was made with `--quick`: coarse frequency steps, a short TDR "
-                    "partition and few points per band. The numbers are not converged.",
-                ),
-            )
         try:
             write_report(
                 ds,
                 args.output,
                 force=args.force,
                 progress=progress,
-                notes=notes,
+                notes=report_notes(ds, args.quick),
                 formats=formats,
                 style=style,
                 workers=workers,
