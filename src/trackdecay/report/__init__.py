@@ -18,8 +18,8 @@ Everything is written into a temporary folder beside ``OUT`` and renamed into pl
 end, so ``OUT`` appears whole or not at all. A non-empty ``OUT`` is only replaced with
 ``force=True``. The figures are drawn by two forked worker processes that exit as soon as
 their parent is gone (:class:`FigureWorkers`; ``trackdecay paper`` starts them before
-computing the study, so that importing matplotlib and warming up overlap the computation),
-the longest figure first; this process writes the tables and ``study.nc`` meanwhile. A
+computing the study and computes its scenarios on them and in its own process, which would
+otherwise wait while they warm up), the longest figure first; this process writes the tables and ``study.nc`` meanwhile. A
 temporary folder left by a killed run is removed by the next run into the same ``OUT``
 (:func:`remove_stale_temporaries`), never one of a live run.
 """
@@ -352,11 +352,15 @@ def _start_worker(parent: int) -> None:
     """Worker initializer: watch the parent, then import matplotlib and draw and save one
     small figure as the report's figures are drawn (fonts, glyphs, tick machinery, the PNG
     writer and xarray's array types loaded once, before the first figure is asked for).
-    Ctrl-C and SIGTERM are left to the parent, which stops the workers."""
+    Ctrl-C and SIGTERM are left to the parent, which stops the workers; no BLAS threads of
+    their own (one process per core, as :class:`trackdecay.scaleout.ProcessExecutor`)."""
     import signal
+
+    from threadpoolctl import threadpool_limits
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    threadpool_limits(1)
     _watch_parent(parent)
     import io
 
@@ -390,7 +394,8 @@ class FigureWorkers:
     one core: the figures are then drawn in this process). Each imports matplotlib and draws
     one small figure as soon as it starts, so that workers started before a long computation
     have their start-up done when the figures are asked for: ``trackdecay paper`` starts them
-    before computing the study, which runs on one core. They exit as soon as their parent is
+    before computing the study and computes its scenarios on them too (they are an executor:
+    :meth:`map_as_completed`). They exit as soon as their parent is
     gone. Use as a context manager (or call :meth:`close`); pass to
     ``write_report(..., workers=...)``, which otherwise starts its own.
 
