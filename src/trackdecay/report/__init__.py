@@ -19,9 +19,10 @@ end, so ``OUT`` appears whole or not at all. A non-empty ``OUT`` is only replace
 ``force=True``. The figures are drawn by two forked worker processes that exit as soon as
 their parent is gone (:class:`FigureWorkers`; ``trackdecay paper`` starts them before
 computing the study and computes its scenarios on them and in its own process, which would
-otherwise wait while they warm up), the longest figure first; this process writes the tables and ``study.nc`` meanwhile. A
-temporary folder left by a killed run is removed by the next run into the same ``OUT``
-(:func:`remove_stale_temporaries`), never one of a live run.
+otherwise wait while they warm up), the longest figure first; this process writes the
+tables and ``study.nc`` meanwhile. A temporary folder left by a killed run is removed by
+the next run into the same ``OUT`` (:func:`remove_stale_temporaries`), never one of a live
+run.
 """
 
 from __future__ import annotations
