@@ -107,6 +107,22 @@ def _pinned_pinned_slip(ds: Any) -> str:
     )
 
 
+def report_notes(ds: Any, quick: bool) -> list[tuple[str, str]]:
+    """The report's extra sections: the paper's slips (and the reduced grid's warning)."""
+    slips = SLIPS.format(pinned_pinned=_pinned_pinned_slip(ds))
+    notes = [("Known slips in the paper and how they were handled", slips)]
+    if quick:
+        notes.insert(
+            0,
+            (
+                "Reduced grid",
+                "This report was made with `--quick`: coarse frequency steps, a short TDR "
+                "partition and few points per band. The numbers are not converged.",
+            ),
+        )
+    return notes
+
+
 def _summary(ds: object, elapsed: tuple[float, float], out: str) -> str:
     from trackdecay.report import tables
 
@@ -128,9 +144,13 @@ def _summary(ds: object, elapsed: tuple[float, float], out: str) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from trackdecay import study
+    from trackdecay.commands.run import _numpy_only_xarray
     from trackdecay.io import check_output_folder
     from trackdecay.report import FigureWorkers, check_output_dir, write_report
 
+    # numpy data only: xarray's first look for Dask arrays and pint quantities imports
+    # neither here (nor in the figure workers forked from here)
+    _numpy_only_xarray()
     check_output_folder(args.output)  # fail before computing
     check_output_dir(args.output, args.force)
     formats, style = figure_options(args)
@@ -141,28 +161,19 @@ def run(args: argparse.Namespace) -> int:
     settings = study.StudySettings.quick() if args.quick else study.StudySettings()
     progress = not args.no_progress
     start = time.perf_counter()
-    # the figure workers start (import matplotlib, warm up) while the study is computed
+    # the figure workers start (import matplotlib, warm up), compute the scenarios, then draw
     with FigureWorkers() as workers:
-        ds = study.compute_study(study.reference_grid(), settings, progress=progress, title=TITLE)
+        ds = study.compute_study(
+            study.reference_grid(), settings, progress=progress, title=TITLE, executor=workers
+        )
         computed = time.perf_counter()
-        slips = SLIPS.format(pinned_pinned=_pinned_pinned_slip(ds))
-        notes = [("Known slips in the paper and how they were handled", slips)]
-        if args.quick:
-            notes.insert(
-                0,
-                (
-                    "Reduced grid",
-                    "This report was made with `--quick`: coarse frequency steps, a short TDR "
-                    "partition and few points per band. The numbers are not converged.",
-                ),
-            )
         try:
             write_report(
                 ds,
                 args.output,
                 force=args.force,
                 progress=progress,
-                notes=notes,
+                notes=report_notes(ds, args.quick),
                 formats=formats,
                 style=style,
                 workers=workers,

@@ -26,6 +26,8 @@ from trackdecay.study.statistics import add_statistics
 if TYPE_CHECKING:
     import xarray as xr
 
+    from trackdecay.scaleout import Executor
+
 __all__ = ["compute_arrays", "compute_study", "study_attrs", "study_choices", "track_record"]
 
 
@@ -34,6 +36,7 @@ def compute_study(
     settings: StudySettings | None = None,
     progress: Progress = True,
     title: str = "Track decay study",
+    executor: Executor | None = None,
 ) -> xr.Dataset:
     """Run every scenario of ``grid``; see :mod:`trackdecay.study` for the Dataset layout.
 
@@ -46,6 +49,10 @@ def compute_study(
         tqdm bar on stderr, nothing, or ``callback(n_done, n_total, label)``.
     title : str
         Stored as the ``title`` attribute (the report's heading).
+    executor : Executor, optional
+        Where the outputs' per-scenario computations run (:mod:`trackdecay.scaleout`, or
+        :class:`trackdecay.report.FigureWorkers`); the Dataset is the same, bit for bit, as
+        the one computed in this process (the default).
 
     Returns
     -------
@@ -54,7 +61,7 @@ def compute_study(
         requested outputs.
     """
     settings = settings or StudySettings()
-    ds = compute_arrays(grid, settings, progress, title).to_dataset()
+    ds = compute_arrays(grid, settings, progress, title, executor).to_dataset()
     if settings.random is not None and settings.random.samples is None:
         ds = add_statistics(ds)  # a task of some realisations leaves them to its caller
     return ds
@@ -65,13 +72,14 @@ def compute_arrays(
     settings: StudySettings | None = None,
     progress: Progress = True,
     title: str = "Track decay study",
+    executor: Executor | None = None,
 ) -> StudyArrays:
     """The variables of :func:`compute_study`'s Dataset as numpy arrays, without xarray (a
     Monte Carlo study's statistics are left to the Dataset).
 
     Parameters
     ----------
-    grid, settings, progress, title
+    grid, settings, progress, title, executor
         As for :func:`compute_study`.
 
     Returns
@@ -81,6 +89,7 @@ def compute_arrays(
     settings = settings or StudySettings()
     outputs = selected(settings.outputs)
     run = StudyRun.start(grid, settings)
+    run.executor = executor
     total = sum(output.tasks(run) for output in outputs)
     with ProgressBar(total, progress, unit="task") as run.bar:
         for output in outputs:
