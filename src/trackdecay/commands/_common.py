@@ -405,3 +405,39 @@ def field_in_pieces(
         parts[0].force_position,
         merge_solvers([p.solver for p in parts]),
     )
+
+
+#: Array libraries xarray imports at its first check of whether some data is one of their
+#: arrays, with the module whose import that is.
+ARRAY_LIBRARIES = {"dask": "dask.array", "pint": "pint"}
+
+
+def numpy_only_xarray() -> None:
+    """Spare this process xarray's imports of ``dask.array`` (a second of start-up: it
+    brings scipy.sparse and scipy.fft) and pint (a quarter of a second) where they are
+    installed.
+
+    xarray imports them at its first check of whether some data is a Dask array or a pint
+    quantity; a run builds numpy arrays only (its Dask workers, if any, are other processes,
+    and a unit string becomes a float), so in this process of ours that check is told such
+    arrays do not exist. Nothing changes when xarray keeps its cache of array types
+    elsewhere, or for a library already imported.
+
+    A stopgap: it writes into xarray's private cache of array types (guarded, so that a
+    change there only costs the import again), until xarray's own checks skip a numpy array
+    without asking Dask (pydata/xarray#11354). Used by ``run`` and ``paper``, whose data are
+    numpy arrays only.
+    """
+    from xarray.namedarray import pycompat
+
+    cache = getattr(pycompat, "_cached_duck_array_modules", None)
+    kind = getattr(pycompat, "DuckArrayModule", None)
+    version = getattr(pycompat, "Version", None)
+    if not isinstance(cache, dict) or kind is None or version is None:
+        return
+    for name, module in ARRAY_LIBRARIES.items():
+        if name in cache or module in sys.modules:
+            continue
+        none = object.__new__(kind)
+        none.module, none.version, none.type, none.available = None, version("0"), (), False
+        cache[name] = none

@@ -144,13 +144,13 @@ def _summary(ds: object, elapsed: tuple[float, float], out: str) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from trackdecay import study
-    from trackdecay.commands.run import _numpy_only_xarray
+    from trackdecay.commands._common import numpy_only_xarray
     from trackdecay.io import check_output_folder
     from trackdecay.report import FigureWorkers, check_output_dir, write_report
 
     # numpy data only: xarray's first look for Dask arrays and pint quantities imports
     # neither here (nor in the figure workers forked from here)
-    _numpy_only_xarray()
+    numpy_only_xarray()
     check_output_folder(args.output)  # fail before computing
     check_output_dir(args.output, args.force)
     formats, style = figure_options(args)

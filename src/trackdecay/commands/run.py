@@ -33,6 +33,7 @@ import sys
 import time
 from pathlib import Path
 
+from trackdecay.commands._common import numpy_only_xarray
 from trackdecay.errors import UserError
 from trackdecay.scaleout import AUTO_MIN_SECONDS, AUTO_MIN_TASKS, PROCESS_MIN_SECONDS, Workers
 
@@ -98,37 +99,6 @@ def _notice(text: str) -> None:
     print(f"trackdecay run: {text}", file=sys.stderr)
 
 
-#: Array libraries xarray imports at its first check of whether some data is one of their
-#: arrays, with the module whose import that is.
-_ARRAY_LIBRARIES = {"dask": "dask.array", "pint": "pint"}
-
-
-def _numpy_only_xarray() -> None:
-    """Spare this process xarray's imports of ``dask.array`` (a second of start-up: it
-    brings scipy.sparse and scipy.fft) and pint (a quarter of a second) where they are
-    installed.
-
-    xarray imports them at its first check of whether some data is a Dask array or a pint
-    quantity; a run builds numpy arrays only (its Dask workers, if any, are other processes,
-    and a unit string becomes a float), so in this process of ours that check is told such
-    arrays do not exist. Nothing changes when xarray keeps its cache of array types
-    elsewhere, or for a library already imported.
-    """
-    from xarray.namedarray import pycompat
-
-    cache = getattr(pycompat, "_cached_duck_array_modules", None)
-    kind = getattr(pycompat, "DuckArrayModule", None)
-    version = getattr(pycompat, "Version", None)
-    if not isinstance(cache, dict) or kind is None or version is None:
-        return
-    for name, module in _ARRAY_LIBRARIES.items():
-        if name in cache or module in sys.modules:
-            continue
-        none = object.__new__(kind)
-        none.module, none.version, none.type, none.available = None, version("0"), (), False
-        cache[name] = none
-
-
 def run(args: argparse.Namespace) -> int:
     from trackdecay import config, runner
 
@@ -154,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             source=args.study,
             notice=_notice,
-            before_xarray=_numpy_only_xarray,  # once the workers compute
+            before_xarray=numpy_only_xarray,  # once the workers compute
         )
     except OSError as exc:
         raise UserError(f"cannot write into {out!r}: {exc.strerror or exc}") from exc
