@@ -186,7 +186,7 @@ class StudyRun:
     def each(
         self, function: Callable[[T], R], items: Sequence[T], labels: Sequence[str] | None = None
     ) -> list[R]:
-        """``function(item)`` for every item, on :attr:`executor`, in the order of ``items``.
+        """``function(item)`` for every item, on the run's ``executor``, in the order of ``items``.
 
         ``function`` is a module-level function and the items plain picklable values, so
         that a result computed on another process is the same, bit for bit. With ``labels``
