@@ -253,7 +253,37 @@ def test_auto_workers_keep_a_quick_grid_in_this_process(tmp_path: Path) -> None:
     )
     result = runner.run_study(study, tmp_path / "out", progress=False, report=False, workers="auto")
     assert result.computed == AUTO_MIN_TASKS
-    assert result.executor == "serial"
+    # in this process or on forked ones, as the machine's speed decides; never a cluster
+    assert not result.executor.startswith("Dask"), result.executor
+
+
+def test_auto_executor_policy(monkeypatch: pytest.MonkeyPatch) -> None:
+    """workers="auto" on two cores: serial below PROCESS_MIN_SECONDS of work, forked
+    processes up to AUTO_MIN_SECONDS, a local Dask cluster beyond (given enough tasks)."""
+    from trackdecay import scaleout
+
+    made: list[str] = []
+
+    class Fake:
+        def __init__(self, kind: str) -> None:
+            made.append(kind)
+
+    monkeypatch.setattr(scaleout.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(scaleout, "fork_available", lambda: True)
+    monkeypatch.setattr(scaleout, "dask_available", lambda: True)
+    monkeypatch.setattr(scaleout, "ProcessExecutor", lambda n: Fake(f"processes {n}"))
+    monkeypatch.setattr(scaleout, "DaskExecutor", lambda workers: Fake(f"dask {workers}"))
+    n = scaleout.AUTO_MIN_TASKS
+    quick = 0.5 * scaleout.PROCESS_MIN_SECONDS / n
+    middle = 0.5 * (scaleout.PROCESS_MIN_SECONDS + scaleout.AUTO_MIN_SECONDS) / n
+    long = 2 * scaleout.AUTO_MIN_SECONDS / n
+    assert isinstance(scaleout.auto_executor(n, quick), scaleout.SerialExecutor)
+    assert made == []
+    scaleout.auto_executor(n, middle)
+    scaleout.auto_executor(n, long)
+    assert made == ["processes 2", "dask 2"]
+    monkeypatch.setattr(scaleout.os, "cpu_count", lambda: 1)
+    assert isinstance(scaleout.auto_executor(n, long), scaleout.SerialExecutor)
 
 
 GRID_OUTPUTS = """
