@@ -17,7 +17,11 @@ rail damper mid-bay):
   above a sleeper, and the TDR at both (four calls; results cached by one call may serve the
   next, as in the engine);
 * ``field``: the rail displacement at 2000 points over +-20 m for 600 frequencies
-  (issue 3's target 0.3 s).
+  (issue 3's target 0.3 s);
+* ``tdr alone``: ``tdr`` again, in a second pair of workers that run nothing else (as a
+  study of TDRs does): there the memory a call allocates is mostly fresh from the system
+  (the allocator returns freed memory between calls), and its first-touch page faults
+  count; the other cases' workers, warmed up by ``field``, hide them.
 
 Before every timed call the worker empties the solvers' caches (of either tree), so that
 ``sweep`` and ``tdr`` each time a full solve.
@@ -29,7 +33,8 @@ tree, the baseline, then the baseline first, ...), so that both see the same loa
 machine, neither always runs second, and each ratio compares neighbouring calls. Each call is
 timed by the wall clock and by the CPU time of its thread (which a loaded machine inflates
 less); the table gives the medians of ``--calls`` calls and of the paired ratios, and the
-largest relative difference of the two trees' results (target 1e-10).
+largest relative difference of the two trees' results (target 1e-10), and the median
+minor page faults per call (after; before on the ``cpu`` line).
 
 ``--truncated`` adds the comparison with the truncated solver (its time at N = 121 and its
 error against the periodic receptance for N = 61 ... 301).
@@ -50,12 +55,13 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-TARGETS = {"sweep": 8e-3, "tdr": 6e-3, "field": 0.3}
-CASES = ("sweep", "tdr", "study pair", "field")
+TARGETS = {"sweep": 8e-3, "tdr": 6e-3, "field": 0.3, "tdr alone": 6e-3}
+CASES = ("sweep", "tdr", "study pair", "field", "tdr alone")
+ALONE = ("tdr alone",)  # cases timed in workers that run nothing else
 CANDIDATE_N = (61, 121, 181, 241, 301)
 
 WORKER = r"""
-import json, sys, time
+import json, resource, sys, time
 import numpy as np
 import trackdecay as td
 
@@ -92,6 +98,8 @@ def reset():
         clear()
 
 cases = {"sweep": sweep, "tdr": tdr, "study pair": study_pair, "field": field}
+if sys.argv[2:] == ["alone"]:
+    cases = {"tdr alone": tdr}
 values = {}
 for name, func in cases.items():
     reset()
@@ -101,22 +109,24 @@ print(json.dumps({"module": td.__file__}), flush=True)
 for line in sys.stdin:
     name = line.strip()
     reset()
+    faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
     start, start_cpu = time.perf_counter(), time.thread_time()
     cases[name]()
     wall, cpu = time.perf_counter() - start, time.thread_time() - start_cpu
-    print(json.dumps({"wall": wall, "cpu": cpu}), flush=True)
+    faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - faults
+    print(json.dumps({"wall": wall, "cpu": cpu, "faults": faults}), flush=True)
 """
 
 
 class Worker:
     """A worker process on one source tree (``None``: this one), timing one call per request."""
 
-    def __init__(self, src: Path | None, out: Path) -> None:
+    def __init__(self, src: Path | None, out: Path, alone: bool = False) -> None:
         env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
         if src is not None:
             env["PYTHONPATH"] = str(src)
         self.proc = subprocess.Popen(
-            [sys.executable, "-c", WORKER, str(out)],
+            [sys.executable, "-c", WORKER, str(out), *(["alone"] if alone else [])],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             text=True,
@@ -128,14 +138,14 @@ class Worker:
         if Path(module).resolve().parent != expected.resolve():
             raise RuntimeError(f"worker imported {module}, expected {expected}")
 
-    def time(self, case: str) -> tuple[float, float]:
-        """Wall-clock and CPU time of one call of ``case`` [s]."""
+    def time(self, case: str) -> tuple[float, float, float]:
+        """Wall-clock and CPU time of one call of ``case`` [s], and its minor page faults."""
         assert self.proc.stdin is not None
         assert self.proc.stdout is not None
         self.proc.stdin.write(case + "\n")
         self.proc.stdin.flush()
         report = json.loads(self.proc.stdout.readline())
-        return float(report["wall"]), float(report["cpu"])
+        return float(report["wall"]), float(report["cpu"]), float(report["faults"])
 
     def close(self) -> None:
         assert self.proc.stdin is not None
@@ -198,9 +208,13 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         workers = {"after": Worker(None, folder / "after.npz")}
+        alone = {"after": Worker(None, folder / "after_alone.npz", alone=True)}
         if args.baseline:
-            workers["before"] = Worker(export_revision(args.baseline, folder), folder / "b.npz")
-        times = {kind: {k: {c: [] for c in CASES} for k in workers} for kind in ("wall", "cpu")}
+            src = export_revision(args.baseline, folder)
+            workers["before"] = Worker(src, folder / "b.npz")
+            alone["before"] = Worker(src, folder / "b_alone.npz", alone=True)
+        kinds = ("wall", "cpu", "faults")
+        times = {kind: {k: {c: [] for c in CASES} for k in workers} for kind in kinds}
         ratios: dict[str, dict[str, list[float]]] = {
             kind: {c: [] for c in CASES} for kind in ("wall", "cpu")
         }
@@ -208,21 +222,25 @@ def main() -> None:
             for call in range(args.calls):
                 # who goes first alternates, so that no order effect (the field's 19 MB
                 # result, the caches) always falls on the same tree
-                order = list(workers.items())[:: 1 if call % 2 == 0 else -1]
+                turn = 1 if call % 2 == 0 else -1
                 for case in CASES:
+                    order = list((alone if case in ALONE else workers).items())[::turn]
                     # one call of each tree in turn: both see the same load
                     got = {label: worker.time(case) for label, worker in order}
                     for label, pair in got.items():
                         times["wall"][label][case].append(pair[0])
                         times["cpu"][label][case].append(pair[1])
+                        times["faults"][label][case].append(pair[2])
                     if "before" in got:
                         for i, kind in enumerate(("wall", "cpu")):
                             ratios[kind][case].append(got["before"][i] / got["after"][i])
         finally:
-            for worker in workers.values():
+            for worker in [*workers.values(), *alone.values()]:
                 worker.close()
-        after = np.load(folder / "after.npz")
-        before = np.load(folder / "b.npz") if args.baseline else None
+        after = dict(np.load(folder / "after.npz")) | dict(np.load(folder / "after_alone.npz"))
+        before = None
+        if args.baseline:
+            before = dict(np.load(folder / "b.npz")) | dict(np.load(folder / "b_alone.npz"))
 
     print(
         "Periodic solver, paper track with dampers, one core (OMP/OPENBLAS_NUM_THREADS=1), "
@@ -231,6 +249,7 @@ def main() -> None:
     head = f"{'case':<12}{'time':<6}{'after':>11}{'target':>10}"
     if before is not None:
         head += f"{'before':>11}{'speed-up':>10}{'max rel. diff':>15}"
+    head += f"{'page faults':>13}"
     print(head)
     for name in CASES:
         for kind in ("wall", "cpu"):
@@ -244,6 +263,10 @@ def main() -> None:
                 if kind == "wall":
                     key = name.replace(" ", "_")
                     line += f"{max_relative_difference(after[key], before[key]):>15.1e}"
+            if kind == "wall":
+                line += f"{statistics.median(times['faults']['after'][name]):>13.0f}"
+            elif before is not None:
+                line += f"{'':>15}{statistics.median(times['faults']['before'][name]):>13.0f}"
             print(line)
     if args.truncated:
         print()

@@ -26,7 +26,7 @@ for 5 dB/m at dx = 0.544/32 m). ``weights="trapezoid"`` halves the weight of ``x
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -256,7 +256,22 @@ def geometric_sum(log_ratio: ArrayLike, n_terms: int) -> NDArray[np.complex128]:
     n = int(n_terms)
     one = z == 0
     safe = np.where(one, 1.0, z)
-    return np.asarray(np.where(one, n, np.expm1(n * safe) / np.expm1(safe)), np.complex128)
+    return np.asarray(np.where(one, n, _expm1(n * safe) / _expm1(safe)), np.complex128)
+
+
+def _expm1(z: NDArray[np.float64] | NDArray[np.complex128]) -> NDArray[Any]:
+    """``exp(z) - 1`` without cancellation as ``z -> 0``; a complex ``z`` from real ufuncs,
+    ``expm1(x) cos y - 2 sin^2(y / 2) + i e^x sin y`` (numpy's own formula, whole arrays
+    at a time: several times faster than its complex ``expm1``)."""
+    if not np.iscomplexobj(z):
+        return np.expm1(z)
+    x, y = z.real, z.imag
+    out = np.empty_like(z)
+    em = np.expm1(x)
+    half = np.sin(0.5 * y)
+    out.real = em * np.cos(y) - 2 * half * half
+    out.imag = (em + 1) * np.sin(y)
+    return out
 
 
 def floquet_partition_power(
@@ -293,11 +308,7 @@ def floquet_partition_power(
     modulus = np.abs(lam)
     log_modulus = np.log(modulus, out=modulus)
     angle = np.angle(lam)
-    # H_kl = sum_j a_jk conj(a_jl), on views with the frequency last (no copy of a)
-    x, y = np.moveaxis(a[:, :, 0], 0, -1), np.moveaxis(a[:, :, 1], 0, -1)  # (n_per, n_freq)
-    h00 = np.einsum("jf,jf->f", x.real, x.real) + np.einsum("jf,jf->f", x.imag, x.imag)
-    h11 = np.einsum("jf,jf->f", y.real, y.real) + np.einsum("jf,jf->f", y.imag, y.imag)
-    h01 = np.einsum("jf,jf->f", x, np.conj(y))
+    h00, h11, h01 = _gram(a)
     g = [
         geometric_sum(2 * log_modulus[:, 0], n_periods).real,
         geometric_sum(2 * log_modulus[:, 1], n_periods).real,
@@ -307,6 +318,29 @@ def floquet_partition_power(
     ]
     total = h00 * g[0].real + h11 * g[1].real + 2 * np.real(h01 * g[2])
     return np.asarray(total, dtype=np.float64)
+
+
+def _gram(a: NDArray[np.complex128]) -> tuple[FloatArray, FloatArray, NDArray[np.complex128]]:
+    """``H_kl = sum_j a_jk conj(a_jl)`` of ``a`` (n_freq, n_per, 2): ``H_00``, ``H_11`` and
+    ``H_01``, each shape (n_freq,), by real dot products on views (no temporary of ``a``'s
+    size: a fresh one would cost its page faults on every call)."""
+    x, y = np.moveaxis(a[:, :, 0], 0, -1), np.moveaxis(a[:, :, 1], 0, -1)  # (n_per, n_freq)
+    xr, xi, yr, yi = x.real, x.imag, y.real, y.imag
+    h01 = np.empty(a.shape[0], dtype=np.complex128)
+    h01.imag = np.einsum("jf,jf->f", xi, yr) - np.einsum("jf,jf->f", xr, yi)
+    frequency_last = np.moveaxis(a, 0, -1)  # (n_per, 2, n_freq)
+    if frequency_last.flags.c_contiguous:
+        # (as partition_amplitudes returns them) real and imaginary parts side by side:
+        # Re(u conj(v)) = ur vr + ui vi in one contiguous dot product per frequency
+        pairs = frequency_last.view(np.float64)  # (n_per, 2, 2 n_freq)
+        u, v = pairs[:, 0], pairs[:, 1]
+        d00, d11, d01 = (np.einsum("jf,jf->f", *p) for p in ((u, u), (v, v), (u, v)))
+        h00, h11, h01.real = d00[0::2] + d00[1::2], d11[0::2] + d11[1::2], d01[0::2] + d01[1::2]
+    else:
+        h00 = np.einsum("jf,jf->f", xr, xr) + np.einsum("jf,jf->f", xi, xi)
+        h11 = np.einsum("jf,jf->f", yr, yr) + np.einsum("jf,jf->f", yi, yi)
+        h01.real = np.einsum("jf,jf->f", xr, yr) + np.einsum("jf,jf->f", xi, yi)
+    return h00, h11, h01
 
 
 def partition_power_from_periods(
