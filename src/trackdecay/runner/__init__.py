@@ -34,40 +34,55 @@ report page whose checksum differs from the manifest's is rebuilt from the cache
 computing anything again. One run at a time writes a folder (a lock, ``DIR/.lock``; a
 second run is refused while the first holds it), and a folder holding the results of
 another study file is only replaced with ``force``.
+
+This package's ``__init__`` runs a study (:func:`run_study`, :func:`compute_task`,
+:func:`combine`); its modules hold the tasks and their keys (``tasks.py``: :func:`plan`),
+the run folder (``folder.py``: manifest, lock, cache files, result files) and the grid
+stacked with numpy (``stack.py``).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import hashlib
 import json
 import math
 import os
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
-
-import numpy as np
 
 from trackdecay import config
 from trackdecay import study as engine
 from trackdecay._version import __version__
 from trackdecay.errors import UserError
-from trackdecay.io import (
-    atomic_open,
-    atomic_write,
-    check_output_folder,
-    load_dataset,
-    save_dataset,
-    tidy_tables,
-)
-from trackdecay.io.cache import SUFFIX, dump_cache, load_cache, sha256_of
-from trackdecay.model import Track
+from trackdecay.io import atomic_open, load_dataset
+from trackdecay.io.cache import dump_cache
+from trackdecay.io.cache import load_cache as load_cache
 from trackdecay.progress import Progress, ProgressBar
+from trackdecay.runner.folder import CACHE as CACHE
+from trackdecay.runner.folder import CACHE_SUFFIX as CACHE_SUFFIX
+from trackdecay.runner.folder import LOCK as LOCK
+from trackdecay.runner.folder import MANIFEST as MANIFEST
+from trackdecay.runner.folder import REALISATION_VARIABLES as REALISATION_VARIABLES
+from trackdecay.runner.folder import SAMPLES as SAMPLES
+from trackdecay.runner.folder import (
+    _intact,
+    _read_manifest,
+    _source_text,
+    _write_cache,
+    _write_results,
+    cache_path,
+    check_output_dir,
+    file_sha256,
+    folder_lock,
+)
+from trackdecay.runner.stack import _arrays, _dataset, _nest, _stack_grid
+from trackdecay.runner.tasks import CACHE_LAYOUT as CACHE_LAYOUT
+from trackdecay.runner.tasks import Task, plan
+from trackdecay.runner.tasks import task_key as task_key
 from trackdecay.scaleout import (
     AUTO_MIN_SECONDS,
     Executor,
@@ -76,7 +91,7 @@ from trackdecay.scaleout import (
     auto_executor,
     executor,
 )
-from trackdecay.study import PAPER_DIMS, REGISTRY, ScenarioGrid, StudySettings, resources
+from trackdecay.study import PAPER_DIMS, resources
 from trackdecay.study.arrays import StudyArrays
 from trackdecay.study.engine import track_record
 from trackdecay.study.statistics import add_statistics
@@ -86,55 +101,10 @@ if TYPE_CHECKING:  # xarray is imported once the workers compute (see _run_locke
 
     from trackdecay.io.samples import SampleStore
 
-#: Name of the file that marks a folder written by ``trackdecay run``.
-MANIFEST = "trackdecay-run.json"
-#: Sub-folder of the per-scenario cache.
-CACHE = "cache"
-#: Suffix of a cache file.
-CACHE_SUFFIX = SUFFIX
-#: Version of the cache layout; part of every key (2: .npz files; 3: damped extrema of the
-#: damped track).
-CACHE_LAYOUT = 3
-#: The Zarr store of a Monte Carlo study's realisations.
-SAMPLES = "samples.zarr"
-#: Variables of every realisation: in results.nc and samples.zarr, not in the CSV tables.
-REALISATION_VARIABLES = ("random_receptance", "random_tdr")
 #: Tasks ``workers="auto"`` computes in this process to time one (the last counts).
 AUTO_TIMED_TASKS = 2
-#: The lock file of a run folder.
-LOCK = ".lock"
 #: A grid whose remaining scenarios take longer than this [s] gets a notice with its time.
 TIME_NOTICE_SECONDS = 60.0
-
-
-@dataclass(frozen=True)
-class Task:
-    """One cached computation: a single-scenario grid and the settings (outputs) asked of it."""
-
-    label: str
-    dims: tuple[str, ...]
-    coords: tuple[Any, ...]
-    track: Track
-    settings: StudySettings
-    key: str = ""
-
-    @property
-    def shared(self) -> bool:
-        """An output of one scenario for the whole grid (bending waves, damper)."""
-        return any(REGISTRY[o].shared for o in self.settings.outputs)
-
-    @property
-    def chunk(self) -> bool:
-        """Some realisations of a Monte Carlo study (stored in the Zarr store)."""
-        return self.settings.random is not None and self.settings.random.samples is not None
-
-    def grid(self) -> ScenarioGrid:
-        """The task's scenario as a grid of one point."""
-        return ScenarioGrid(
-            self.dims,
-            {d: (c,) for d, c in zip(self.dims, self.coords, strict=True)},
-            {self.coords: self.track},
-        )
 
 
 @dataclass(frozen=True)
@@ -153,187 +123,6 @@ class RunResult:
     """Files written, relative to ``out_dir``."""
     executor: str = "serial"
     """Where the computed tasks ran (:attr:`trackdecay.scaleout.Executor.description`)."""
-
-
-# --------------------------------------------------------------------------------------------
-# From the study to the engine's tasks
-
-
-def task_key(task: Task) -> str:
-    """SHA-256 of everything a task's result depends on."""
-    record = {
-        "layout": CACHE_LAYOUT,
-        "version": __version__,
-        "dims": list(task.dims),
-        "coords": [c if isinstance(c, str) else repr(c) for c in task.coords],
-        "track": dataclasses.asdict(task.track),
-        "settings": json.loads(task.settings.to_json()),
-    }
-    text = json.dumps(record, sort_keys=True, default=repr)
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:32]
-
-
-def plan(study: config.Study) -> list[Task]:
-    """The tasks of a study: one per scenario, then one per shared output (waves, damper).
-
-    A shared output (:attr:`trackdecay.study.Output.shared`) is computed once, on the
-    scenario its registry entry picks; it is skipped when none fits (no damper in the grid).
-    """
-    dims, coords = study.dataset_dims()
-    settings = study.settings
-    per = tuple(o for o in settings.outputs if not REGISTRY[o].shared and o != "random")
-    tasks = []
-    if per:
-        each = dataclasses.replace(settings, outputs=per, random=None)
-        for scenario, c in zip(study.scenarios, coords, strict=True):
-            tasks.append(Task(scenario.label, dims, c, scenario.track, each))
-    random = settings.random
-    if random is not None:  # the realisations in tasks of about a second each
-        size = settings.realisations_per_task()
-        for scenario, c in zip(study.scenarios, coords, strict=True):
-            for start in range(0, random.realisations, size):
-                stop = min(start + size, random.realisations)
-                # a task names only its own realisations (not how many the study has), so
-                # a study grown by more realisations reuses the finished tasks
-                part = dataclasses.replace(random, realisations=stop, samples=(start, stop))
-                one = dataclasses.replace(settings, outputs=("random",), random=part)
-                label = f"realisations {start}-{stop - 1} ({scenario.label})"
-                tasks.append(Task(label, dims, c, scenario.track, one))
-    tracks = [s.track for s in study.scenarios]
-    for name, output in REGISTRY.items():
-        if name not in settings.outputs or output.scenario is None:
-            continue
-        j = output.scenario(tracks)
-        if j is None:
-            continue
-        scenario = study.scenarios[j]
-        one = dataclasses.replace(settings, outputs=(name,), random=None)
-        tasks.append(Task(f"{name} ({scenario.label})", dims, coords[j], scenario.track, one))
-    return [dataclasses.replace(task, key=task_key(task)) for task in tasks]
-
-
-# --------------------------------------------------------------------------------------------
-# Cache files
-
-
-def cache_path(out: Path, task: Task) -> Path:
-    """The cache file of ``task`` in the run folder ``out``."""
-    return out / CACHE / f"{task.key}{CACHE_SUFFIX}"
-
-
-def _write_cache(data: bytes, path: Path) -> str:
-    """Write a task's cache file (:func:`trackdecay.io.cache.dump_cache`) atomically;
-    returns its SHA-256."""
-
-    def write(tmp: Path) -> None:
-        tmp.write_bytes(data)
-
-    atomic_write(path, write)
-    return sha256_of(data)
-
-
-def file_sha256(path: Path) -> str | None:
-    """SHA-256 of a file, ``None`` if it cannot be read."""
-    digest = hashlib.sha256()
-    try:
-        with path.open("rb") as handle:
-            for block in iter(lambda: handle.read(2**20), b""):
-                digest.update(block)
-    except OSError:
-        return None
-    return digest.hexdigest()
-
-
-# --------------------------------------------------------------------------------------------
-# Combining
-
-
-def _dataset(result: StudyArrays | xr.Dataset) -> xr.Dataset:
-    """A task's result as a Dataset (a cached or computed task is kept as arrays)."""
-    return result.to_dataset() if isinstance(result, StudyArrays) else result
-
-
-def _arrays(result: StudyArrays | xr.Dataset) -> StudyArrays:
-    """A task's result as arrays."""
-    return result if isinstance(result, StudyArrays) else StudyArrays.from_dataset(result)
-
-
-def _nest(items: list[xr.Dataset], shape: Sequence[int]) -> Any:
-    if not shape:
-        return items[0]
-    if len(shape) == 1:
-        return list(items)
-    step = len(items) // shape[0]
-    return [_nest(items[i * step : (i + 1) * step], shape[1:]) for i in range(shape[0])]
-
-
-def _equal(a: Any, b: Any) -> bool:
-    """Attribute or coordinate values alike (arrays element by element, NaN equal to NaN)."""
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        a, b = np.asarray(a), np.asarray(b)
-        if a.shape != b.shape or a.dtype.kind != b.dtype.kind:
-            return False
-        return bool(np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"))
-    return type(a) is type(b) and bool(a == b)
-
-
-def _common_attrs(every: Sequence[Mapping[Any, Any]]) -> dict[Any, Any]:
-    """The attributes every mapping has alike (``combine_attrs="drop_conflicts"``)."""
-    first = every[0]
-    return {k: v for k, v in first.items() if all(k in o and _equal(v, o[k]) for o in every[1:])}
-
-
-def _stack_grid(
-    pieces: Sequence[StudyArrays], dims: tuple[str, ...], shape: Sequence[int]
-) -> xr.Dataset | None:
-    """The grid Dataset of the scenarios' arrays (in grid order, each with the grid dims of
-    length one), built with numpy: what :func:`xarray.combine_nested` gives of their
-    Datasets in the runner's use of it, in a fraction of its time, with one Dataset built
-    instead of one per scenario; ``None`` when the pieces do not all have the same layout
-    (then combine_nested decides)."""
-    import xarray as xr
-
-    first = pieces[0]
-    names = list(first.variables)
-    grid = dict(zip(dims, shape, strict=True))
-    sizes = first.sizes
-    if any(list(p.variables) != names for p in pieces) or any(sizes.get(d) != 1 for d in dims):
-        return None
-    position = np.unravel_index(np.arange(len(pieces)), tuple(shape))
-    at = dict(zip(dims, position, strict=True))
-    variables: dict[Any, xr.Variable] = {}
-    every_variables = [p.variables for p in pieces]
-    for name in names:
-        every = [v[name] for v in every_variables]
-        head = every[0]
-        own = [d for d in head.dims if d in grid]
-        rest = head.dims[len(own) :]
-        if tuple(head.dims[: len(own)]) != tuple(own) or any(d in grid for d in rest):
-            return None  # grid dims not leading
-        if any(v.dims != head.dims or v.values.shape != head.values.shape for v in every[1:]):
-            return None
-        if name in first.data and len(own) != len(dims):
-            return None  # combine_nested would add the missing grid dims
-        values = [v.values for v in every]
-        if len({v.dtype.kind for v in values}) != 1:
-            return None
-        # one piece per combination of the variable's own grid dims; the others must agree
-        key = [tuple(int(at[d][j]) for d in own) for j in range(len(pieces))]
-        chosen: dict[tuple[int, ...], int] = {}
-        for j, k in enumerate(key):
-            if k not in chosen:
-                chosen[k] = j
-            elif not _equal(values[chosen[k]], values[j]):
-                return None  # differs along a grid dim it does not have
-        ordered = [values[chosen[k]] for k in sorted(chosen)]
-        stacked = np.stack(ordered).reshape(
-            tuple(grid[d] for d in own) + tuple(head.values.shape[len(own) :])
-        )
-        attrs = _common_attrs([v.attrs for v in every])
-        variables[name] = xr.Variable(head.dims, stacked, attrs)
-    coords = {n: variables[n] for n in names if n in first.coords}
-    data = {n: variables[n] for n in names if n in first.data}
-    return xr.Dataset(data, coords=coords, attrs=_common_attrs([p.attrs for p in pieces]))
 
 
 def combine(
@@ -465,129 +254,6 @@ def compute_packed(task: Task, title: str) -> tuple[StudyArrays, bytes | None]:
     stored in Zarr): what an executor runs, so that a worker also packs its result."""
     arrays = compute_task(task, title)
     return arrays, None if task.chunk else dump_cache(arrays, task.key)
-
-
-# --------------------------------------------------------------------------------------------
-# Files
-
-
-def _read_manifest(out: Path) -> dict[str, Any]:
-    """The manifest of a run folder, ``{}`` when missing or damaged."""
-    try:
-        manifest = json.loads((out / MANIFEST).read_text("utf-8"))
-    except (OSError, ValueError):
-        return {}
-    return manifest if isinstance(manifest, dict) else {}
-
-
-def _source_text(source: str | os.PathLike[str] | None) -> str | None:
-    return None if source is None else str(Path(source).resolve())
-
-
-def check_output_dir(
-    out_dir: str | os.PathLike[str],
-    force: bool,
-    source: str | os.PathLike[str] | None = None,
-) -> Path:
-    """The run folder: new, empty, or one written by ``trackdecay run`` for the same study
-    file (else ``force``); checked for writability before anything is computed.
-
-    Parameters
-    ----------
-    out_dir : path
-    force : bool
-        Accept a non-empty folder not made by ``trackdecay run``, or one holding the results
-        of another study file.
-    source : path, optional
-        The study file; a folder whose manifest names another one is refused.
-    """
-    out = check_output_folder(out_dir)
-    if not out.is_dir() or all(p.name == LOCK for p in out.iterdir()):
-        return out
-    if not (out / MANIFEST).is_file():
-        if not force:
-            raise UserError(
-                f"-o {str(out)!r} is a non-empty folder not written by 'trackdecay run'; "
-                "use --force to write into it, or -o another folder"
-            )
-        return out
-    made_by = _read_manifest(out).get("study_file")
-    here = _source_text(source)
-    if here is not None and made_by and made_by != here and not force:
-        raise UserError(
-            f"-o {str(out)!r} holds the results of another study file ({made_by}); use "
-            "--force to replace them, or -o another folder"
-        )
-    return out
-
-
-@contextmanager
-def folder_lock(out: Path) -> Iterator[None]:
-    """Hold the run folder's lock; a second run on the same folder is refused meanwhile.
-
-    The lock is the operating system's (``flock``): it ends with the process that holds it,
-    so a killed run leaves no stale lock. Where ``fcntl`` is missing (Windows) runs are not
-    locked.
-    """
-    try:
-        import fcntl
-    except ImportError:  # pragma: no cover - not POSIX
-        yield
-        return
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / LOCK
-    with path.open("a+", encoding="utf-8") as handle:
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.seek(0)
-            holder = handle.read().strip() or "?"
-            raise UserError(
-                f"-o {str(out)!r} is being written by another 'trackdecay run' (process "
-                f"{holder}); wait for it to finish, or give -o another folder"
-            ) from None
-        try:
-            handle.seek(0)
-            handle.truncate()
-            handle.write(f"{os.getpid()}\n")
-            handle.flush()
-            yield
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
-
-
-def _write_results(
-    ds: xr.Dataset, out: Path, study: config.Study, progress: Progress, report: bool
-) -> list[Path]:
-    written = []
-    atomic_write(out / "results.nc", lambda tmp: save_dataset(ds, tmp))
-    written.append(Path("results.nc"))
-    for name, frame in tidy_tables(ds.drop_vars(REALISATION_VARIABLES, errors="ignore")).items():
-        with atomic_open(out / "csv" / f"{name}.csv") as handle:
-            frame.to_csv(handle, index=False, float_format="%.9g", lineterminator="\n")
-        written.append(Path("csv") / f"{name}.csv")
-    with atomic_open(out / "study.toml") as handle:
-        handle.write("# The study as resolved by trackdecay run (SI units, presets spelt out).\n")
-        handle.write(config.dumps(study))
-    written.append(Path("study.toml"))
-    if report:
-        from trackdecay.report import write_report  # matplotlib: only for a report
-
-        notes = [
-            (
-                "Study file",
-                "Computed by `trackdecay run` from a study file; the resolved study is "
-                "`study.toml` beside this folder, the whole Dataset `results.nc`.",
-            )
-        ]
-        files = write_report(ds, out / "report", force=True, progress=progress, notes=notes)
-        written += [Path("report") / f for f in files]
-    return written
-
-
-def _intact(out: Path, files: Mapping[str, str]) -> bool:
-    """Every file of the manifest is there with its recorded checksum."""
-    return bool(files) and all(file_sha256(out / name) == digest for name, digest in files.items())
 
 
 def _check_memory(tasks: Sequence[Task]) -> None:
