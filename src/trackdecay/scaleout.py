@@ -150,11 +150,19 @@ def fork_available() -> bool:
     return "fork" in multiprocessing.get_all_start_methods()
 
 
-def _worker_start(parent: int) -> None:
+def init_forked_worker(parent: int) -> None:
     """Initializer of a forked worker: no BLAS threads of its own (one process per core),
-    Ctrl-C and SIGTERM left to the parent (which stops the workers), and an exit as soon as
-    the parent is gone: a worker of a parent killed with SIGKILL would otherwise wait for
-    tasks for ever (its siblings hold the task pipe open)."""
+    Ctrl-C and SIGTERM left to the parent (which stops the workers), and an exit within
+    :data:`PARENT_CHECK_INTERVAL` of the parent's: a worker of a parent killed with SIGKILL
+    would otherwise wait for tasks for ever (its siblings hold the task pipe open). The
+    workers of :class:`ProcessExecutor` and the report's figure workers
+    (:class:`trackdecay.report.FigureWorkers`) start with it.
+
+    Parameters
+    ----------
+    parent : int
+        Process id of the parent (read in the parent, before the fork).
+    """
     from threadpoolctl import threadpool_limits
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -193,7 +201,7 @@ class ProcessExecutor(_Closing):
         self._pool = ProcessPoolExecutor(
             n_workers,
             mp_context=multiprocessing.get_context("fork"),
-            initializer=_worker_start,
+            initializer=init_forked_worker,
             initargs=(os.getpid(),),
         )
         self.description = f"{n_workers} local process{'es' * (n_workers != 1)}"

@@ -33,7 +33,6 @@ import os
 import secrets
 import shutil
 import tempfile
-import threading
 import time
 import warnings
 from collections.abc import Callable, Iterator, Sequence
@@ -51,6 +50,7 @@ from trackdecay.report.markup import html_page
 from trackdecay.report.page import Block, FigureEntry, Note, compose
 from trackdecay.report.style import DEFAULT_STYLE, PlotStyle
 from trackdecay.report.tables import DEFAULT_THRESHOLD, RaiseThreshold
+from trackdecay.scaleout import init_forked_worker
 
 try:
     import fcntl
@@ -246,8 +246,8 @@ class _RunLock:
     folders of a dead run from those of a live one. Figure workers forked by
     :func:`write_report` inherit the open file, so a folder stays locked until they have
     exited too; workers started earlier (:class:`FigureWorkers`) do not hold it, and exit
-    within :data:`PARENT_CHECK_INTERVAL` of their parent (a file they finish meanwhile
-    lands in a folder that the next run removes as stale).
+    within :data:`trackdecay.scaleout.PARENT_CHECK_INTERVAL` of their parent (a file they
+    finish meanwhile lands in a folder that the next run removes as stale).
     """
 
     def __init__(self, folder: Path) -> None:
@@ -329,24 +329,6 @@ def remove_stale_temporaries(out_dir: str | os.PathLike[str]) -> list[Path]:
 #: In this process: the Dataset of the report being written and its token. In a worker: the
 #: Dataset it was last sent (or inherited when forked), kept for the next figure.
 _SHARED: dict[str, Any] = {}
-#: How often a figure worker checks that its parent is alive [s].
-PARENT_CHECK_INTERVAL = 0.25
-
-
-def _watch_parent(parent: int) -> None:
-    """Exit as soon as the parent process is gone (a thread of each worker).
-
-    A forked worker of a parent killed with SIGKILL would otherwise live on (its task pipe
-    is held open by its siblings) and keep the temporary folder locked.
-    """
-
-    def watch() -> None:
-        while True:
-            if os.getppid() != parent:
-                os._exit(1)
-            time.sleep(PARENT_CHECK_INTERVAL)
-
-    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
 def _start_worker(parent: int) -> None:
@@ -354,15 +336,9 @@ def _start_worker(parent: int) -> None:
     small figure as the report's figures are drawn (fonts, glyphs, tick machinery, the PNG
     writer and xarray's array types loaded once, before the first figure is asked for).
     Ctrl-C and SIGTERM are left to the parent, which stops the workers; no BLAS threads of
-    their own (one process per core, as :class:`trackdecay.scaleout.ProcessExecutor`)."""
-    import signal
-
-    from threadpoolctl import threadpool_limits
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    threadpool_limits(1)
-    _watch_parent(parent)
+    their own (one process per core): :func:`trackdecay.scaleout.init_forked_worker`, as
+    the workers of :class:`trackdecay.scaleout.ProcessExecutor`."""
+    init_forked_worker(parent)
     import io
 
     from trackdecay.plotting import frequency_axis, receptance_axis, save_png
