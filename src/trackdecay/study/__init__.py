@@ -11,6 +11,8 @@ No TOML, no files and no physics here: it composes the layer-1/2 functions.
 - :mod:`~trackdecay.study.grid`: :class:`ScenarioGrid`, :func:`reference_grid`,
   :data:`PAPER_DIMS`.
 - :mod:`~trackdecay.study.outputs`: one function per output, in a registry.
+- :mod:`~trackdecay.study.computations`: what the outputs share: :func:`decay_rates` of one
+  track, the :func:`snapshot_field` of the bending waves, the light-damping receptance.
 - :mod:`~trackdecay.study.engine`: :func:`compute_study`, a loop over that registry.
 - :mod:`~trackdecay.study.arrays`: :class:`~trackdecay.study.arrays.StudyArrays`, the
   Dataset's variables as numpy arrays (what ``trackdecay run`` keeps of each scenario).
@@ -116,17 +118,15 @@ from trackdecay import _lazy
 if TYPE_CHECKING:
     from trackdecay.progress import ProgressCallback
     from trackdecay.study.arrays import StudyArrays
-    from trackdecay.study.engine import compute_arrays, compute_study, study_attrs, study_choices
-    from trackdecay.study.grid import PAPER_DIMS, Label, ScenarioGrid, reference_grid
-    from trackdecay.study.outputs import (
+    from trackdecay.study.computations import (
         LIGHT_DAMPING_SUPPORTS,
-        REGISTRY,
         SNAPSHOT_RAIL_LOSS,
-        Output,
-        StudyRun,
         decay_rates,
         snapshot_field,
     )
+    from trackdecay.study.engine import compute_arrays, compute_study, study_attrs, study_choices
+    from trackdecay.study.grid import PAPER_DIMS, Label, ScenarioGrid, reference_grid
+    from trackdecay.study.outputs import REGISTRY, Output, StudyRun
     from trackdecay.study.settings import (
         FILE_NAMES,
         MAX_FREQUENCIES,
@@ -183,7 +183,7 @@ __all__ = [
 #: Exported name -> the module that defines it, imported on first use (:mod:`trackdecay._lazy`).
 _EXPORTS = {
     "FILE_NAMES": "trackdecay.study.settings",
-    "LIGHT_DAMPING_SUPPORTS": "trackdecay.study.outputs",
+    "LIGHT_DAMPING_SUPPORTS": "trackdecay.study.computations",
     "MAX_FREQUENCIES": "trackdecay.study.settings",
     "MAX_FREQUENCY": "trackdecay.study.settings",
     "MIN_FEATURE_FREQUENCIES": "trackdecay.study.settings",
@@ -192,7 +192,7 @@ _EXPORTS = {
     "OUTPUTS": "trackdecay.study.settings",
     "PAPER_DIMS": "trackdecay.study.grid",
     "REGISTRY": "trackdecay.study.outputs",
-    "SNAPSHOT_RAIL_LOSS": "trackdecay.study.outputs",
+    "SNAPSHOT_RAIL_LOSS": "trackdecay.study.computations",
     "WAVE_FREQUENCIES": "trackdecay.study.settings",
     "Label": "trackdecay.study.grid",
     "Output": "trackdecay.study.outputs",
@@ -204,13 +204,13 @@ _EXPORTS = {
     "as_position": "trackdecay.study.settings",
     "compute_arrays": "trackdecay.study.engine",
     "compute_study": "trackdecay.study.engine",
-    "decay_rates": "trackdecay.study.outputs",
+    "decay_rates": "trackdecay.study.computations",
     "frequency_sweep": "trackdecay.study.settings",
     "position_from_label": "trackdecay.study.settings",
     "position_label": "trackdecay.study.settings",
     "position_text": "trackdecay.study.settings",
     "reference_grid": "trackdecay.study.grid",
-    "snapshot_field": "trackdecay.study.outputs",
+    "snapshot_field": "trackdecay.study.computations",
     "study_attrs": "trackdecay.study.engine",
     "study_choices": "trackdecay.study.engine",
     "sweep_size": "trackdecay.study.settings",

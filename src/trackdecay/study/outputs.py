@@ -26,8 +26,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import math
-import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, TypeVar, cast
@@ -37,24 +35,25 @@ from numpy.typing import NDArray
 
 from trackdecay import decay, features, waves
 from trackdecay.bands import Bands, third_octave_bands
-from trackdecay.decay_result import decay_rate_values
 from trackdecay.model import Track
 from trackdecay.progress import ProgressBar
 from trackdecay.propagation import floquet_constants, propagation
 from trackdecay.response import (
     NAMED_POSITIONS,
     Method,
-    Position,
-    TruncationWarning,
-    WaveField,
-    displacement,
     receptance,
-    resolve_method,
-    resolve_position,
+)
+from trackdecay.study.computations import (
+    LIGHT_DAMPING_SUPPORTS,
+    SNAPSHOT_RAIL_LOSS,
+    decay_rates,
+    light_receptance,
+    snapshot_field,
+    zero_loss_rail,
 )
 from trackdecay.study.grid import Label, ScenarioGrid
 from trackdecay.study.settings import OUTPUTS, StudySettings, as_position
-from trackdecay.timoshenko import RailProperties, wavenumbers
+from trackdecay.timoshenko import wavenumbers
 
 if TYPE_CHECKING:
     from trackdecay.scaleout import Executor
@@ -73,17 +72,6 @@ __all__ = [
     "selected",
     "snapshot_field",
 ]
-
-#: Loss factor left on the rail for the "undamped" supported-rail snapshots when the truncated
-#: solver draws them: a finite supported zone needs a trace of damping to keep the end
-#: reflections down. The periodic solver takes every loss factor exactly 0 (model.md §8; the
-#: outgoing Floquet wave of a pass band is then picked by its power flow). Near a band edge
-#: the difference is not small: 19 % of max|w| at 1135 Hz, 1.4 Hz below the pinned-pinned edge.
-SNAPSHOT_RAIL_LOSS = 1e-3
-#: Number of supports of the truncated solver for the light-damping receptances (with
-#: ``method="truncated"``); truncation ripples stay far below the 3 dB prominence.
-LIGHT_DAMPING_SUPPORTS = 201
-
 
 # --------------------------------------------------------------------------------------------
 # What an output function gets
@@ -243,121 +231,6 @@ class Output:
 
 
 # --------------------------------------------------------------------------------------------
-# Helpers the outputs (and the waves command) share
-
-
-def _light_receptance(
-    track: Track, frequency: NDArray[np.float64], position: str, method: Method
-) -> NDArray[np.complex128]:
-    """Light-damping point receptance (model.md §9): supports' loss factors 0, rail's kept."""
-    light = track.light_damping()
-    n = LIGHT_DAMPING_SUPPORTS if resolve_method(light, method) == "truncated" else None
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", TruncationWarning)
-        values = receptance(
-            light, frequency, as_position(position), method=method, n_supports=n
-        ).values
-    return values
-
-
-def decay_rates(
-    track: Track,
-    position: str,
-    settings: StudySettings,
-    lower: NDArray[np.float64],
-    upper: NDArray[np.float64],
-) -> tuple[NDArray[np.float64], str]:
-    """The study's TDR of one track at one force position (model.md §7).
-
-    Parameters
-    ----------
-    track : Track
-    position : str
-        A named position or a :func:`~trackdecay.study.settings.position_label`.
-    settings : StudySettings
-        Partition, points per band, weights and solver.
-    lower, upper : ndarray of float, shape (n_band,)
-        Band edges [Hz].
-
-    Returns
-    -------
-    values : ndarray of float, shape (n_band,)
-        Decay rate [dB/m].
-    solver : str
-        How the field was computed.
-    """
-    from trackdecay.study import resources
-
-    # bands in groups whose fields fit the memory limit (one group as a rule)
-    n_points = max(2, round(settings.partition_extent_bays / settings.partition_step_bays))
-    lines = settings.points_per_band + 1
-    _, work = resources.field_bytes(1, n_points)
-    parts = [
-        decay_rate_values(
-            track,
-            as_position(position),
-            lower[piece],
-            upper[piece],
-            settings.partition_extent_bays,
-            settings.partition_step_bays,
-            settings.points_per_band,
-            cast(decay.Weights, settings.tdr_weights),
-            settings.method,
-        )
-        for piece in resources.frequency_chunks(
-            lower.size,
-            0,
-            work * lines,
-            "study.tdr (points_per_band, extent_bays)",
-            f"{lines} frequencies x {n_points} partition points per band",
-        )
-    ]
-    return np.concatenate([v for v, _, _ in parts]), parts[0][1].describe()
-
-
-def snapshot_field(
-    track: Track,
-    frequency: NDArray[np.float64],
-    offsets: NDArray[np.float64],
-    force_position: Position,
-    method: Method,
-    damped: bool = False,
-) -> WaveField:
-    """Rail field for bending-wave snapshots (model.md §8), at ``offsets`` from the force [m].
-
-    Without ``damped`` every loss factor is 0 with the periodic solver; the truncated solver
-    keeps :data:`SNAPSHOT_RAIL_LOSS` on the rail against reflections from the ends of its
-    supported zone, which then covers the snapshot range plus 60 bays each side.
-
-    Returns
-    -------
-    WaveField
-        ``values`` shape (n_freq, n_x) [m/N].
-    """
-    truncated = resolve_method(track, method) == "truncated"
-    quiet = track if damped else track.light_damping(SNAPSHOT_RAIL_LOSS if truncated else 0.0)
-    x_force, _ = resolve_position(quiet, force_position)
-    n_supports = None
-    if truncated:
-        half = float(np.max(np.abs(offsets)))
-        n_supports = 2 * math.ceil(half / quiet.sleeper_bay) + 121
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", TruncationWarning)
-        return displacement(
-            quiet,
-            frequency,
-            offsets + x_force,
-            force_position=force_position,
-            method=method,
-            n_supports=n_supports,
-        )
-
-
-def _zero_loss_rail(track: Track) -> RailProperties:
-    return dataclasses.replace(track.rail.properties, loss_factor=0.0)
-
-
-# --------------------------------------------------------------------------------------------
 # The outputs
 
 
@@ -434,7 +307,7 @@ def _light_main_frequencies(
     """Main frequencies of ``(track, frequency, method)`` from its light-damping curves."""
     track, frequency, method = item
     midspan, above_sleeper = (
-        _light_receptance(track, frequency, pos, method) for pos in NAMED_POSITIONS
+        light_receptance(track, frequency, pos, method) for pos in NAMED_POSITIONS
     )
     span = features.simply_supported_frequency(track.rail.properties, track.sleeper_bay)
     return features.main_frequencies(frequency, midspan, above_sleeper, span_frequency=span)
@@ -544,7 +417,7 @@ def _first_with_damper(tracks: Sequence[Track]) -> int | None:
 def _waves(run: StudyRun) -> None:
     settings = run.settings
     first = run.tracks[0]
-    rail0 = _zero_loss_rail(first)
+    rail0 = zero_loss_rail(first)
     b1, b2 = wavenumbers(rail0, 2 * np.pi * run.frequency)
     run.coords["wave"] = ["beta1", "beta2"]
     run.add(
