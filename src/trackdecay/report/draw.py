@@ -19,15 +19,18 @@ Every draw function follows one pattern (python-control's ``ctrlplot`` in spirit
 - it returns ``(figure, data)``: the matplotlib figure and a :class:`pandas.DataFrame` of
   exactly what is drawn (written beside the figure as CSV).
 
+This module draws the paper's figures; what they share (layout, titles, legends, labels,
+:class:`NotApplicable`) is in :mod:`trackdecay.report.panels`, the figures beyond the paper
+(Floquet wave, a user's grid, random tracks, support stiffness) in
+:mod:`trackdecay.report.draw_grid`; every name of both is importable from here too.
 The table of figures, their captions and paper references is :mod:`trackdecay.report.figures`.
-matplotlib is imported only here and in :mod:`trackdecay.plotting`, which nothing in layers
-1-2 imports.
+matplotlib is imported only in these modules and in :mod:`trackdecay.plotting`, which
+nothing in layers 1-2 imports.
 """
 
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -37,221 +40,56 @@ import xarray as xr
 
 from trackdecay.plotting import (
     FEATURE_LABELS,
-    band_axis,
-    decay_rate_axis,
     frequency_axis,
     log_axis_labels,
-    nice_ticks,
     phase_deg,
-    receptance_axis,
     receptance_magnitude,
-    ticks_in_view,
-    use_headless_backend,
 )
+from trackdecay.report.draw_grid import _band_average as _band_average
+from trackdecay.report.draw_grid import _coordinate_text as _coordinate_text
+from trackdecay.report.draw_grid import _distinct_supports as _distinct_supports
+from trackdecay.report.draw_grid import _floquet as _floquet
+from trackdecay.report.draw_grid import _generic as _generic
+from trackdecay.report.draw_grid import _random_bands as _random_bands
+from trackdecay.report.draw_grid import _support_stiffness as _support_stiffness
+from trackdecay.report.panels import BAND_AXIS as BAND_AXIS
+from trackdecay.report.panels import COLOURS as COLOURS
+from trackdecay.report.panels import FREQUENCY_AXIS as FREQUENCY_AXIS
+from trackdecay.report.panels import HEADER as HEADER
+from trackdecay.report.panels import LEFT as LEFT
+from trackdecay.report.panels import LEGEND_PAD as LEGEND_PAD
+from trackdecay.report.panels import LEGEND_ROW as LEGEND_ROW
+from trackdecay.report.panels import LINESTYLES as LINESTYLES
+from trackdecay.report.panels import MARKERS as MARKERS
+from trackdecay.report.panels import PANEL_TITLE as PANEL_TITLE
+from trackdecay.report.panels import RIGHT as RIGHT
+from trackdecay.report.panels import NotApplicable as NotApplicable
+from trackdecay.report.panels import _ballast_label as _ballast_label
+from trackdecay.report.panels import _bay_index as _bay_index
+from trackdecay.report.panels import _colour as _colour
+from trackdecay.report.panels import _constrained as _constrained
+from trackdecay.report.panels import _dim_label as _dim_label
+from trackdecay.report.panels import _extra_grid_dims as _extra_grid_dims
+from trackdecay.report.panels import _grid as _grid
+from trackdecay.report.panels import _legend_below as _legend_below
+from trackdecay.report.panels import _legend_rows as _legend_rows
+from trackdecay.report.panels import _mn as _mn
+from trackdecay.report.panels import _pad_label as _pad_label
+from trackdecay.report.panels import _panel_title as _panel_title
+from trackdecay.report.panels import _plt as _plt
+from trackdecay.report.panels import _receptance_axes as _receptance_axes
+from trackdecay.report.panels import _receptance_frame as _receptance_frame
+from trackdecay.report.panels import _require as _require
+from trackdecay.report.panels import _scenario_labels as _scenario_labels
+from trackdecay.report.panels import _tdr_axes as _tdr_axes
+from trackdecay.report.panels import _tidy as _tidy
+from trackdecay.report.panels import _title as _title
+from trackdecay.report.panels import close as close
+from trackdecay.report.panels import panel_letter as panel_letter
+from trackdecay.report.panels import part_label as part_label
 from trackdecay.report.style import DEFAULT_STYLE, PlotStyle
 from trackdecay.study.grid import PAPER_DIMS
 from trackdecay.study.settings import position_text
-
-LINESTYLES = ("-", "--", "-.", ":")
-MARKERS = ("o", "s", "^", "D", "v", "P")
-#: Colour cycle (matplotlib tab10) used consistently across figures.
-COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown")
-
-#: Fixed layout [in]: left margin and gap between columns (y tick labels and axis label).
-LEFT = 0.9
-#: Right margin [in].
-RIGHT = 0.25
-#: Above each row of axes: the panel title [in].
-PANEL_TITLE = 0.32
-#: Below each row: tick labels and axis label of a frequency axis / of a band axis [in].
-FREQUENCY_AXIS = 0.58
-BAND_AXIS = 0.82
-#: The figure's title [in].
-HEADER = 0.42
-#: One row of a legend below the panels [in], and the padding around it.
-LEGEND_ROW = 0.21
-LEGEND_PAD = 0.22
-
-
-class NotApplicable(Exception):
-    """The Dataset lacks what the figure needs."""
-
-
-def panel_letter(index: int) -> str:
-    """Letter of panel ``index`` in reading order: a, b, ..., z, aa, ab, ..."""
-    letters = "abcdefghijklmnopqrstuvwxyz"
-    text = ""
-    n = index + 1
-    while n > 0:
-        n, rest = divmod(n - 1, 26)
-        text = letters[rest] + text
-    return text
-
-
-def _require(ds: xr.Dataset, variables: Sequence[str], dims: Sequence[str] = ()) -> None:
-    missing = [v for v in variables if v not in ds] + [d for d in dims if d not in ds.dims]
-    if missing:
-        raise NotApplicable(f"needs {', '.join(missing)}")
-    extra = _extra_grid_dims(ds, variables)
-    if set(PAPER_DIMS) <= set(dims) and extra:
-        # the paper's panels hold its four dims; a grid over more (a rail, a sleeper
-        # parameter) is drawn by the generic figures
-        raise NotApplicable(f"the grid also varies {', '.join(extra)}")
-
-
-def _extra_grid_dims(ds: xr.Dataset, variables: Sequence[str]) -> list[str]:
-    """Grid dims of the ``variables`` beyond the paper's (pad, ballast, bay, dampers)."""
-    axes = ("position", "frequency", "band", *PAPER_DIMS)
-    dims = [str(d) for v in variables for d in ds[v].dims if d not in axes]
-    return list(dict.fromkeys(dims))
-
-
-def _plt() -> Any:
-    use_headless_backend()
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _legend_rows(n_entries: int, ncols: int) -> int:
-    return max(1, math.ceil(n_entries / max(ncols, 1)))
-
-
-def _grid(
-    nrows: int,
-    ncols: int,
-    width: float = 11.0,
-    height: float = 3.4,
-    *,
-    axis: float = FREQUENCY_AXIS,
-    legend_rows: int = 0,
-    header: float = HEADER,
-    **kw: Any,
-) -> Any:
-    """A figure of ``nrows x ncols`` axes in a fixed layout.
-
-    Parameters
-    ----------
-    width : float
-        Figure width [in]; widened so that every axes is at least 2.6 in wide.
-    height : float
-        Height of one row: panel title, axes, tick labels and axis label [in].
-    axis : float
-        Room below each row for its x tick labels and x label [in].
-    legend_rows : int
-        Rows of a legend below the panels (:func:`_legend_below`).
-    header : float
-        Room for the figure title [in].
-    """
-    plt = _plt()
-    width = max(width, LEFT + RIGHT + ncols * 2.6 + (ncols - 1) * LEFT)
-    footer = legend_rows * LEGEND_ROW + LEGEND_PAD if legend_rows else 0.0
-    total = header + nrows * height + footer
-    fig, axes = plt.subplots(nrows, ncols, figsize=(width, total), squeeze=False, **kw)
-    axes_width = (width - LEFT - RIGHT - (ncols - 1) * LEFT) / ncols
-    axes_height = height - axis - PANEL_TITLE
-    fig.subplots_adjust(
-        left=LEFT / width,
-        right=1 - RIGHT / width,
-        top=1 - (header + PANEL_TITLE) / total,
-        bottom=(footer + axis) / total,
-        wspace=LEFT / axes_width,
-        hspace=(axis + PANEL_TITLE) / axes_height,
-    )
-    return fig, axes
-
-
-def _constrained(nrows: int, ncols: int, width: float, height: float, **kw: Any) -> Any:
-    """A figure in matplotlib's constrained layout (labels of unknown length)."""
-    plt = _plt()
-    return plt.subplots(
-        nrows, ncols, figsize=(width, height), layout="constrained", squeeze=False, **kw
-    )
-
-
-def _title(fig: Any, text: str, fontsize: str = "large") -> None:
-    """The figure's title, at the top of the room :func:`_grid` keeps for it."""
-    height = fig.get_figheight()
-    fig.suptitle(text, y=1 - 0.08 / height, va="top", fontsize=fontsize)
-
-
-def _legend_below(fig: Any, handles: Sequence[Any], labels: Sequence[str], ncols: int) -> None:
-    """The panels' shared legend, centred in the room :func:`_grid` keeps below them."""
-    height = fig.get_figheight()
-    fig.legend(
-        handles,
-        labels,
-        loc="lower center",
-        bbox_to_anchor=(0.5, 0.06 / height),
-        ncols=ncols,
-        fontsize="small",
-        frameon=True,
-    )
-
-
-def _mn(value: float) -> str:
-    return f"{value / 1e6:g} MN/m"
-
-
-def part_label(ds: xr.Dataset, part: str, value: Any, symbol: str | None = None) -> str:
-    """``pad 60 MN/m`` (with ``symbol``: ``k_p = 60 MN/m``) when the grid has the part's
-    stiffness coordinate, else ``pad <label>``; ``part`` is ``"pad"`` or ``"ballast"``."""
-    coord = f"{part}_stiffness"
-    if coord in ds.coords:
-        stiffness = _mn(float(ds[coord].sel({part: value})))
-        return f"{symbol} = {stiffness}" if symbol else f"{part} {stiffness}"
-    return f"{part} {value}"
-
-
-def _pad_label(ds: xr.Dataset, pad: Any) -> str:
-    """``pad 60 MN/m`` (or the label) for panel titles and legends."""
-    return part_label(ds, "pad", pad)
-
-
-def _ballast_label(ds: xr.Dataset, ballast: Any) -> str:
-    """``ballast 40 MN/m`` (or the label) for panel titles and legends."""
-    return part_label(ds, "ballast", ballast)
-
-
-def _bay_index(ds: xr.Dataset, index: int) -> float:
-    bays = ds["bay"].values
-    if index >= bays.size:
-        raise NotApplicable(f"needs at least {index + 1} bays")
-    return float(bays[index])
-
-
-def _tidy(da: xr.DataArray, name: str) -> pd.DataFrame:
-    frame = da.rename(name).to_dataframe().reset_index()
-    keep = [c for c in frame.columns if c in da.dims or c == name]
-    return frame[keep]
-
-
-def _receptance_frame(da: xr.DataArray) -> pd.DataFrame:
-    mag = _tidy(abs(da), "receptance_magnitude_m_per_n")
-    mag["receptance_phase_deg"] = np.degrees(np.angle(da.values)).ravel()
-    return mag
-
-
-def _receptance_axes(ax: Any, ds: xr.Dataset, style: PlotStyle) -> None:
-    f = ds["frequency"].values
-    frequency_axis(ax, float(f.min()), float(f.max()), log=style.log_frequency)
-    receptance_axis(ax, style.receptance_db)
-
-
-def _tdr_axes(ax: Any, bands: np.ndarray) -> None:
-    band_axis(ax, bands)
-    decay_rate_axis(ax)
-
-
-def _panel_title(ax: Any, index: int, text: str) -> None:
-    # y given: matplotlib does not move the title over top tick labels (there are none),
-    # which would cost a layout pass over every tick label
-    ax.set_title(f"({panel_letter(index)}) {text}", fontsize="medium", loc="left", y=1.0)
-
-
-def _colour(k: int) -> str:
-    return COLOURS[k % len(COLOURS)]
-
 
 # -- receptance without dampers: Figs. 2, 3 -------------------------------------------------
 
@@ -704,330 +542,3 @@ def _fig15(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.Da
         tdr=True,
         style=style,
     )
-
-
-# -- TDR vs the principal Floquet wave (not in the paper) -----------------------------------
-
-
-def _band_average(ds: xr.Dataset, da: xr.DataArray) -> xr.DataArray:
-    """Mean over each band's frequencies of a ``frequency`` DataArray -> ``band``."""
-    f = ds["frequency"].values
-    lower, upper = ds["band_lower"].values, ds["band_upper"].values
-    parts = [
-        da.isel(frequency=(f >= lo) & (f < hi)).mean("frequency")
-        for lo, hi in zip(lower, upper, strict=True)
-    ]
-    return xr.concat(parts, dim=ds["band"])
-
-
-def _floquet(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
-    _require(ds, ["tdr", "principal_decay_rate"], PAPER_DIMS)
-    bay = _bay_index(ds, 0)
-    pads, ballasts = ds["pad"].values, ds["ballast"].values
-    n_lines = ds.sizes["dampers"] * (ds.sizes["position"] + 1)
-    fig, axes = _grid(
-        len(pads),
-        len(ballasts),
-        height=3.6,
-        axis=BAND_AXIS,
-        legend_rows=_legend_rows(n_lines, ds.sizes["position"] + 1),
-    )
-    frames = []
-    n = 0
-    for i, pad in enumerate(pads):
-        for j, ballast in enumerate(ballasts):
-            ax = axes[i, j]
-            sel = {"pad": pad, "ballast": ballast, "bay": bay}
-            for k, dampers in enumerate(ds["dampers"].values):
-                tdr = ds["tdr"].sel(**sel, dampers=dampers)
-                floquet = _band_average(ds, ds["principal_decay_rate"].sel(**sel, dampers=dampers))
-                # colour: dampers; marker and line style: force position; the Floquet wave a
-                # broad translucent line without markers
-                for pos_k, pos in enumerate(ds["position"].values):
-                    ax.plot(
-                        ds["band"],
-                        tdr.sel(position=pos),
-                        marker=MARKERS[pos_k % len(MARKERS)],
-                        ms=3.5,
-                        color=_colour(k),
-                        ls=LINESTYLES[pos_k % len(LINESTYLES)],
-                        lw=1.2,
-                        label=f"TDR {position_text(str(pos))}, {dampers} dampers",
-                    )
-                ax.plot(
-                    ds["band"],
-                    floquet,
-                    color=_colour(k),
-                    lw=4,
-                    alpha=0.35,
-                    solid_capstyle="round",
-                    label=f"principal Floquet wave, {dampers} dampers",
-                )
-                frame = tdr.to_dataframe(name="tdr_db_per_m").reset_index()[
-                    ["position", "band", "tdr_db_per_m"]
-                ]
-                frame = frame.merge(
-                    floquet.to_dataframe(name="floquet_db_per_m").reset_index()[
-                        ["band", "floquet_db_per_m"]
-                    ],
-                    on="band",
-                )
-                frames.append(frame.assign(pad=pad, ballast=ballast, bay=bay, dampers=dampers))
-            _tdr_axes(ax, ds["band"].values)
-            _panel_title(ax, n, f"{_pad_label(ds, pad)}, {_ballast_label(ds, ballast)}")
-            n += 1
-    handles, labels = axes[0, 0].get_legend_handles_labels()
-    _legend_below(fig, handles, labels, ds.sizes["position"] + 1)
-    _title(
-        fig,
-        f"TDR and band-averaged decay 8.686 Re(μ)/L of the principal "
-        f"Floquet wave, sleeper bay {bay:g} m",
-    )
-    return fig, pd.concat(frames, ignore_index=True)
-
-
-# -- generic figures for grids that are not the paper's --------------------------------------
-
-
-def _dim_label(da: xr.DataArray, dim: str, value: Any) -> str:
-    """Legend text of one grid coordinate, with its unit."""
-    if dim == "bay":
-        return f"bay {float(value):g} m"
-    if dim == "pad" and "pad_stiffness" in da.coords:
-        return _pad_label(da.to_dataset(name="_v"), value)
-    if dim == "ballast" and "ballast_stiffness" in da.coords:
-        return _ballast_label(da.to_dataset(name="_v"), value)
-    return f"{dim} {value}"
-
-
-def _scenario_labels(da: xr.DataArray, skip: Sequence[str]) -> list[tuple[dict, str]]:
-    dims = [d for d in da.dims if d not in skip]
-    if not dims:
-        return [({}, "")]
-    stacked = da.stack(_s=dims)
-    out = []
-    for key in stacked._s.values:
-        key_t = key if isinstance(key, tuple) else (key,)
-        sel = dict(zip(dims, key_t, strict=True))
-        out.append((sel, ", ".join(_dim_label(da, str(d), v) for d, v in sel.items())))
-    return out
-
-
-def _generic(var: str, tdr: bool) -> Callable[..., tuple[Any, pd.DataFrame]]:
-    def draw(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
-        _require(ds, [var], ["position"])
-        if all(d in ds.dims for d in PAPER_DIMS) and not _extra_grid_dims(ds, [var]):
-            raise NotApplicable("the paper's figures cover this grid")
-        positions = ds["position"].values
-        skip = ("position", "band" if tdr else "frequency")
-        scenarios = _scenario_labels(ds[var], skip)
-        ncols_legend = 3
-        fig, axes = _grid(
-            1,
-            len(positions),
-            height=4.4,
-            axis=BAND_AXIS if tdr else FREQUENCY_AXIS,
-            legend_rows=_legend_rows(len(scenarios), ncols_legend) if scenarios[0][1] else 0,
-            header=0.1,
-        )
-        for i, pos in enumerate(positions):
-            ax = axes[0, i]
-            for k, (sel, label) in enumerate(scenarios):
-                da = ds[var].sel(position=pos, **sel)
-                kw = {"color": _colour(k), "ls": LINESTYLES[(k // len(COLOURS)) % 4]}
-                if tdr:
-                    ax.plot(ds["band"], da, marker="o", ms=3, label=label or None, **kw)
-                else:
-                    y = receptance_magnitude(da.values, style.receptance_db)
-                    ax.plot(ds["frequency"].values, y, lw=1, label=label or None, **kw)
-            if tdr:
-                _tdr_axes(ax, ds["band"].values)
-            else:
-                _receptance_axes(ax, ds, style)
-            _panel_title(ax, i, position_text(str(pos)))
-        if scenarios[0][1]:
-            handles, labels = axes[0, 0].get_legend_handles_labels()
-            _legend_below(fig, handles, labels, ncols_legend)
-        frame = _tidy(ds[var], "tdr_db_per_m") if tdr else _receptance_frame(ds[var])
-        return fig, frame
-
-    return draw
-
-
-def close(fig: Any) -> None:
-    """Release a figure's memory."""
-    _plt().close(fig)
-
-
-# -- random tracks: percentile bands over the realisations, the regular track on top ---------
-
-
-def _random_bands(tdr: bool) -> Callable[..., tuple[Any, pd.DataFrame]]:
-    """Percentile band (5-95 %), median and mean of a Monte Carlo study's receptance or TDR
-    (first force bay), one panel per force position and a row per scenario, with the
-    regular track's curve on top (when the Dataset holds it)."""
-    name = "random_tdr" if tdr else "random_receptance"
-    regular_name = "tdr" if tdr else "receptance"
-    axis = "band" if tdr else "frequency"
-
-    def draw(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
-        _require(ds, [f"{name}_percentile", f"{name}_mean"], ["position", "percentile"])
-        percentile = ds[f"{name}_percentile"].isel(force_bay=0)
-        mean = ds[f"{name}_mean"].isel(force_bay=0)
-        low, mid, high = (percentile.sel(percentile=p) for p in (5.0, 50.0, 95.0))
-        positions = ds["position"].values
-        # a row per scenario, labelled by the grid dims that vary
-        fixed = [str(d) for d in mean.dims if d not in ("position", axis) and mean.sizes[d] == 1]
-        rows = [
-            ({**sel, **{d: mean[d].values[0] for d in fixed}}, label)
-            for sel, label in _scenario_labels(mean, ("position", axis, *fixed))
-        ]
-        fig, axes = _grid(
-            len(rows),
-            len(positions),
-            height=4.0,
-            axis=BAND_AXIS if tdr else FREQUENCY_AXIS,
-            legend_rows=1,
-        )
-
-        def shown(data: Any) -> np.ndarray:
-            """What the panel draws: the TDR, or |receptance| [m/N] / [dB re 1 m/N]."""
-            return np.asarray(data) if tdr else receptance_magnitude(data, style.receptance_db)
-
-        x = ds[axis].values
-        frames = []
-        n = 0
-        for r, (sel, label) in enumerate(rows):
-            for c, pos in enumerate(positions):
-                ax = axes[r, c]
-                at = {"position": pos, **sel}
-                ax.fill_between(
-                    x,
-                    shown(low.sel(at)),
-                    shown(high.sel(at)),
-                    color=COLOURS[0],
-                    alpha=0.25,
-                    lw=0,
-                    label="5-95 % of the realisations",
-                )
-                ax.plot(x, shown(mid.sel(at)), color=COLOURS[0], lw=1.2, label="median")
-                ax.plot(x, shown(mean.sel(at)), color=COLOURS[0], lw=1, ls="--", label="mean")
-                frame = pd.DataFrame({axis: x, "position": pos, **sel})
-                for p, da in ((5, low), (50, mid), (95, high)):
-                    frame[f"p{p}"] = da.sel(at).values
-                frame["mean"] = mean.sel(at).values
-                if regular_name in ds:
-                    regular = ds[regular_name].sel(at)
-                    values = regular.values if tdr else np.abs(regular.values)
-                    ax.plot(x, shown(values), color="black", lw=1.2, label="regular track")
-                    frame["regular"] = values
-                frames.append(frame)
-                if tdr:
-                    _tdr_axes(ax, x)
-                else:
-                    _receptance_axes(ax, ds, style)
-                text = position_text(str(pos))
-                _panel_title(ax, n, f"{text}, {label}" if label else text)
-                n += 1
-        handles, labels = axes[0, 0].get_legend_handles_labels()
-        _legend_below(fig, handles, labels, len(labels))
-        bay = int(ds["force_bay"].values[0])
-        what = "TDR" if tdr else "Point receptance"
-        count = ds.sizes["sample"] if "sample" in ds.dims else ""
-        _title(fig, f"{what} of {count} random tracks: force in bay {bay} of the zone")
-        return fig, pd.concat(frames, ignore_index=True)
-
-    return draw
-
-
-# -- dynamic stiffness of the supports (components.md §2; not in the paper) -----------------
-
-
-def _distinct_supports(da: xr.DataArray) -> list[tuple[str, xr.DataArray]]:
-    """One ``(label, curves)`` per distinct support of ``da`` (dims ``support_part``,
-    ``frequency`` and the grid's), labelled by the grid coordinates that tell them apart."""
-    kept: list[tuple[dict, xr.DataArray]] = []
-    for sel, _ in _scenario_labels(da, ("support_part", "frequency")):
-        curves = da.sel(**sel)
-        if not any(np.array_equal(curves.values, other.values) for _, other in kept):
-            kept.append((sel, curves))
-    varying = [d for d in (kept[0][0] if kept else {}) if len({str(s[d]) for s, _ in kept}) > 1]
-    out = []
-    for sel, curves in kept:
-        label = ", ".join(_coordinate_text(str(d), sel[d]) for d in varying)
-        out.append((label or "every scenario", curves))
-    return out
-
-
-def _coordinate_text(dim: str, value: Any) -> str:
-    """A grid coordinate as the study file names it (``pad zener``, ``bay 0.6 m``,
-    ``sleeper.youngs_modulus = 3e+10``): the pad's label, not its nominal stiffness, since
-    the figure shows the stiffness itself."""
-    if dim == "bay":
-        return f"bay {float(value):g} m"
-    if isinstance(value, (float, np.floating)):
-        return f"{dim} = {float(value):g}"
-    return f"{dim} {value}"
-
-
-def _support_stiffness(
-    ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE
-) -> tuple[Any, pd.DataFrame]:
-    _require(ds, ["support_stiffness"])
-    da = ds["support_stiffness"]
-    frequency = ds["frequency"].values
-    supports = _distinct_supports(da)
-    labels_ = [label for label, _ in supports]
-    ncols = 1 if max(map(len, labels_)) > 60 else 2 if max(map(len, labels_)) > 30 else 3
-    shared = labels_ != ["every scenario"]
-    rows = _legend_rows(len(labels_), ncols) if shared else 0
-    fig, axes = _grid(2, 2, height=3.3, legend_rows=rows)
-    for k, (label, curves) in enumerate(supports):
-        colour = COLOURS[k % len(COLOURS)]
-        dash = LINESTYLES[(k // len(COLOURS)) % len(LINESTYLES)]
-        pad = curves.sel(support_part="pad").values
-        seat = curves.sel(support_part="sleeper_on_ballast").values
-        total = curves.sel(support_part="support").values
-        axes[0, 0].plot(frequency, np.abs(pad) / 1e6, color=colour, ls=dash, label=label)
-        axes[1, 0].plot(frequency, pad.imag / pad.real, color=colour, ls=dash, label=label)
-        axes[0, 1].plot(frequency, np.abs(total) / 1e6, color=colour, ls=dash, label=label)
-        axes[0, 1].plot(frequency, np.abs(seat) / 1e6, color=colour, ls=":", lw=1.0)
-        axes[1, 1].plot(frequency, np.degrees(np.angle(total)), color=colour, ls=dash)
-        axes[1, 1].plot(frequency, np.degrees(np.angle(seat)), color=colour, ls=":", lw=1.0)
-    titles = (
-        ((0, 0), "rail pad: |k_p|", "|K| [MN/m]"),
-        ((1, 0), "rail pad: loss factor", "η = Im K / Re K [-]"),
-        ((0, 1), "support |k_t| (solid), sleeper on ballast |K_s| (dotted)", "|K| [MN/m]"),
-        ((1, 1), "support (solid), sleeper on ballast (dotted): phase", "arg K [deg]"),
-    )
-    for n, ((i, j), title, ylabel) in enumerate(titles):
-        ax = axes[i, j]
-        _panel_title(ax, n, title)
-        frequency_axis(ax, float(frequency[0]), float(frequency[-1]), log=style.log_frequency)
-        ax.set_ylabel(ylabel)
-        ax.grid(True, which="major", alpha=0.35)
-    from matplotlib.ticker import FuncFormatter, NullFormatter
-
-    for ax in axes[0]:  # stiffness magnitudes on a log axis, 1-2-5 ticks as plain numbers
-        ax.set_yscale("log")
-        low, high = ax.get_ylim()
-        ax.set_yticks(nice_ticks(low, high))
-        ax.set_ylim(low, high)
-        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-        ax.yaxis.set_minor_formatter(NullFormatter())
-        ticks_in_view(ax.yaxis)
-    axes[1, 0].set_ylim(bottom=0)
-    axes[1, 1].set_ylim(-5, 185)
-    axes[1, 1].set_yticks([0, 45, 90, 135, 180])
-    if shared:
-        handles, labels = axes[0, 0].get_legend_handles_labels()
-        _legend_below(fig, handles, labels, ncols)
-    _title(fig, "Dynamic stiffness of the supports")
-    frame = _tidy(da.real, "real_n_per_m")
-    values = da.values.ravel()
-    frame["imag_n_per_m"] = values.imag
-    frame["magnitude_n_per_m"] = np.abs(values)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        frame["loss_factor"] = values.imag / values.real
-    frame["phase_deg"] = np.degrees(np.angle(values))
-    return fig, frame
