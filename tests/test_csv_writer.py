@@ -90,3 +90,15 @@ def test_any_floats_and_labels(
     frame = pd.DataFrame({"label": pd.Series(text, dtype=object), "value": values})
     ours, theirs = _both(frame, tmp_path_factory.mktemp("csv"), digits)
     assert ours == theirs
+
+
+def test_an_open_text_file_gets_the_same_text() -> None:
+    """Into an open text file (the commands' atomic files), also for a kind left to pandas."""
+    import io
+
+    frame = pd.DataFrame({"pad": ["soft", "a,b"], "k": [1.5e8, -0.0], "n": [1, 2]})
+    mixed = frame.assign(when=pd.to_datetime(["2026-01-01", "2026-01-02"]))
+    for table in (frame, mixed):
+        handle = io.StringIO()
+        write_csv(table, handle, "%.9g")
+        assert handle.getvalue() == table.to_csv(index=False, float_format="%.9g")

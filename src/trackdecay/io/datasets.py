@@ -238,10 +238,7 @@ def write_dataset(
         names = [str(v) for v in data.data_vars]
         frame = frame[[c for c in [*dims, *extra, *names] if c in frame.columns]]
 
-        def write_csv(handle: IO[str]) -> None:
-            frame.to_csv(handle, index=False, float_format="%.9g", lineterminator="\n")
-
-        _emit(output, write_csv, files)
+        _emit(output, lambda handle: write_csv(frame, handle, "%.9g"), files)
     elif fmt == "json":
         payload = {
             "attrs": dict(data.attrs),
@@ -299,9 +296,12 @@ def write_columns(columns: dict[str, Any], output: str, files: FileGroup | None 
     _emit(output, write, files)
 
 
-def write_csv(frame: Any, path: str | os.PathLike[str], float_format: str = "%.6g") -> None:
+def write_csv(
+    frame: Any, path: str | os.PathLike[str] | IO[str], float_format: str = "%.6g"
+) -> None:
     """Write a pandas table as CSV, the text of ``frame.to_csv(path, index=False,
-    float_format=float_format)`` byte for byte, several times faster on a large table.
+    float_format=float_format, lineterminator="\n")`` byte for byte, several times faster on
+    a large table.
 
     pandas formats every float cell in a Python call of its own; here each column's distinct
     values are formatted once (a tidy table repeats its grid coordinates, and often its
@@ -314,8 +314,9 @@ def write_csv(frame: Any, path: str | os.PathLike[str], float_format: str = "%.6
     ----------
     frame : pandas.DataFrame
         Written without its index.
-    path : path
-        The file; not atomic by itself (the report writes into a temporary folder).
+    path : path or text file
+        The file, or an open text file to write to; not atomic by itself (the report writes
+        into a temporary folder, the commands through :func:`~trackdecay.io.atomic.atomic_open`).
     float_format : str
         ``%``-format of the float cells.
     """
@@ -323,16 +324,20 @@ def write_csv(frame: Any, path: str | os.PathLike[str], float_format: str = "%.6
     for k in range(frame.shape[1]):
         cells = _csv_cells(frame.iloc[:, k].to_numpy(), float_format)
         if cells is None:  # a kind left to pandas
-            frame.to_csv(path, index=False, float_format=float_format)
-            return
+            break
         columns.append(cells)
-    if not columns:
-        frame.to_csv(path, index=False, float_format=float_format)
+    if not columns or len(columns) < frame.shape[1]:
+        frame.to_csv(path, index=False, float_format=float_format, lineterminator="\n")
         return
     header = ",".join(_csv_quoted(str(name)) for name in frame.columns)
-    with open(path, "w", encoding="utf-8", newline="") as handle:
-        handle.write(header + "\n")
-        handle.writelines(",".join(row) + "\n" for row in zip(*columns, strict=True))
+    lines = (",".join(row) + "\n" for row in zip(*columns, strict=True))
+    if isinstance(path, (str, os.PathLike)):
+        with open(path, "w", encoding="utf-8", newline="") as handle:
+            handle.write(header + "\n")
+            handle.writelines(lines)
+        return
+    path.write(header + "\n")
+    path.writelines(lines)
 
 
 def _csv_quoted(text: str) -> str:

@@ -16,7 +16,14 @@ from typing import TYPE_CHECKING, Any
 
 from trackdecay import config
 from trackdecay.errors import UserError
-from trackdecay.io import atomic_open, atomic_write, check_output_folder, save_dataset, tidy_tables
+from trackdecay.io import (
+    atomic_open,
+    atomic_write,
+    check_output_folder,
+    save_dataset,
+    tidy_tables,
+    write_csv,
+)
 from trackdecay.io.cache import SUFFIX, sha256_of
 from trackdecay.progress import Progress
 from trackdecay.runner.tasks import Task
@@ -159,7 +166,7 @@ def _write_results(
     written.append(Path("results.nc"))
     for name, frame in tidy_tables(ds.drop_vars(REALISATION_VARIABLES, errors="ignore")).items():
         with atomic_open(out / "csv" / f"{name}.csv") as handle:
-            frame.to_csv(handle, index=False, float_format="%.9g", lineterminator="\n")
+            write_csv(frame, handle, "%.9g")
         written.append(Path("csv") / f"{name}.csv")
     with atomic_open(out / "study.toml") as handle:
         handle.write("# The study as resolved by trackdecay run (SI units, presets spelt out).\n")
