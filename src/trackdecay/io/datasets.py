@@ -300,7 +300,7 @@ def write_csv(
     frame: Any, path: str | os.PathLike[str] | IO[str], float_format: str = "%.6g"
 ) -> None:
     """Write a pandas table as CSV, the text of ``frame.to_csv(path, index=False,
-    float_format=float_format, lineterminator="\n")`` byte for byte, several times faster on
+    float_format=float_format, lineterminator="\\n")`` byte for byte, several times faster on
     a large table.
 
     pandas formats every float cell in a Python call of its own; here each column's distinct
