@@ -19,14 +19,25 @@ is ``SRC`` (``PYTHONPATH=SRC``: a checkout of another version), so that the rati
 shared machine; the table then gives both medians and the median of the paired ratios. The
 load average is printed with the figures (the machine may be shared).
 
+With ``--sizes 16,32,64,128`` the runs go over several grid sizes in turn and a straight
+line ``wall = fixed + N * per_scenario`` is fitted to the medians (least squares): the fixed
+start-up (Python, numpy, xarray with pandas, h5netcdf, the package) and what each scenario
+adds. The floor of the fixed part is printed beside it: a fresh ``python -c "import numpy,
+xarray, h5netcdf"``. With ``--compiled`` the package is copied to a temporary folder and
+compiled to bytecode there first (``python -m compileall``), as ``pip install .`` leaves it;
+by default the source tree runs as it is (this environment may not write bytecode).
+
 Target (issue 15 item 4): <= 40 ms per scenario on two cores (``--workers auto``: forked
 worker processes for a grid of this size).
+
+    .venv/bin/python benchmarks/run_grid.py --sizes 16,32,64,128,256 5 --compiled
 """
 
 from __future__ import annotations
 
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -120,16 +131,92 @@ def cache_files(repeats: int = 20) -> dict[str, tuple[float, float]]:
     return out
 
 
+def compiled_copy(src: Path, into: Path) -> str:
+    """A copy of the package folder ``src`` under ``into``, compiled to bytecode there."""
+    target = into / "src"
+    shutil.copytree(src, target, ignore=shutil.ignore_patterns("__pycache__"))
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(target)], check=True)
+    return str(target)
+
+
+def _floor(repeats: int, env: dict[str, str]) -> float:
+    """Median wall seconds of a fresh ``import numpy, xarray, h5netcdf``."""
+    runs = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import numpy, xarray, h5netcdf"], check=True,
+                       env=env)  # fmt: skip
+        runs.append(time.perf_counter() - start)
+    return statistics.median(runs)
+
+
+def sizes_fit(sizes: list[int], repeats: int, tree: str | None) -> None:
+    """Fresh runs over several grid sizes, in turn; the fixed + per-scenario line."""
+    medians: list[float] = []
+    runs: dict[int, list[float]] = {n: [] for n in sizes}
+    load = os.getloadavg()
+    for _ in range(repeats):
+        for n in sizes:
+            seconds, _cpu_used = whole_runs(n, 1, [tree])
+            runs[n].append(seconds[0][0])
+    env = dict(os.environ)
+    if tree is not None:
+        env["PYTHONPATH"] = tree
+    floor = _floor(repeats, env)
+    print(f"trackdecay run, TDR-only grids, {repeats} fresh runs per size, in turn")
+    print(f"load average before / after: {load[0]:.2f} / {os.getloadavg()[0]:.2f} "
+          f"({os.cpu_count()} cores)")  # fmt: skip
+    print(f"{'scenarios':>10} {'median wall [s]':>16} {'per scenario [ms]':>18}")
+    for n in sizes:
+        medians.append(statistics.median(runs[n]))
+        print(f"{n:>10} {medians[-1]:16.2f} {1e3 * medians[-1] / n:18.1f}")
+    mean_n = statistics.fmean(sizes)
+    mean_t = statistics.fmean(medians)
+    slope = sum((n - mean_n) * (t - mean_t) for n, t in zip(sizes, medians, strict=True)) / sum(
+        (n - mean_n) ** 2 for n in sizes
+    )
+    fixed = mean_t - slope * mean_n
+    print(f"fit: wall = {fixed:.2f} s + N x {1e3 * slope:.1f} ms  "
+          f"(target: <= 40 ms per scenario on two cores)")  # fmt: skip
+    print(f"floor of the fixed part, python -c 'import numpy, xarray, h5netcdf': {floor:.2f} s")
+    for limit in (40.0,):
+        if 1e3 * slope < limit:
+            n_even = fixed / (limit / 1e3 - slope)
+            print(f"whole-run mean <= {limit:.0f} ms per scenario from N = {n_even:.0f} up")
+
+
 def main() -> None:
     args = sys.argv[1:]
+    compiled = "--compiled" in args
+    if compiled:
+        args.remove("--compiled")
+    sizes: list[int] | None = None
+    if "--sizes" in args:
+        at = args.index("--sizes")
+        sizes = [int(v) for v in args[at + 1].split(",")]
+        del args[at : at + 2]
     other = None
     if "--vs" in args:
         at = args.index("--vs")
         other = args[at + 1]
         del args[at : at + 2]
+    with tempfile.TemporaryDirectory() as tmp:
+        if compiled:
+            here = compiled_copy(Path(__file__).resolve().parents[1] / "src", Path(tmp) / "a")
+            there = None if other is None else compiled_copy(Path(other), Path(tmp) / "b")
+        else:
+            here, there = None, other
+        if sizes is not None:
+            sizes_fit(sizes, int(args[0]) if args else 3, here)
+            return
+        _pairs(args, here, there, other)
+
+
+def _pairs(args: list[str], here: str | None, there: str | None, other: str | None) -> None:
+    """Fresh runs of one grid size, this tree and ``other`` in turn (the default mode)."""
     n = int(args[0]) if args else 32
     repeats = int(args[1]) if len(args) > 1 else 3
-    trees: list[str | None] = [None] if other is None else [None, other]
+    trees: list[str | None] = [here] if other is None else [here, there]
     load = os.getloadavg()
     seconds, cpu = whole_runs(n, repeats, trees)
     print(f"trackdecay run, {n} TDR-only scenarios, {repeats} fresh runs (new process each)")
