@@ -42,9 +42,10 @@ from trackdecay.calibration.data import QUANTITIES, Data, DecayRateData, Frequen
 from trackdecay.calibration.predict import DECAY_MODELS, Accuracy
 from trackdecay.calibration.residuals import spectrum_weight
 from trackdecay.calibration.settings import FitSettings
+from trackdecay.config.positions import parse_position
 from trackdecay.errors import UserError
 from trackdecay.model import Track
-from trackdecay.response import NAMED_POSITIONS, Position
+from trackdecay.response import Position
 
 FIT_KEYS = (
     "free",
@@ -184,16 +185,6 @@ def _frequency_pair(pair: object, where: str) -> tuple[float, float]:
     return low, high
 
 
-def _position(value: object, where: str) -> Position:
-    if value in NAMED_POSITIONS:
-        return value
-    kind = config.Kind("m", "distance from a support", '"136 mm"', -math.inf)
-    try:
-        return config.parse_quantity(value, where, kind)
-    except UserError as exc:
-        raise UserError(f"{exc}, or {', '.join(map(repr, NAMED_POSITIONS))}") from None
-
-
 def parse_fit_table(table: object, source: str = "") -> FitOptions:
     """The options of a ``[fit]`` table (module docstring); raises UserError."""
     prefix = f"{source}: " if source else ""
@@ -233,7 +224,7 @@ def _parse_fit(table: object) -> FitOptions:
         if key in table:
             setattr(out, key, _bool(table[key], f"fit.{key}"))
     if "position" in table:
-        out.position = _position(table["position"], "fit.position")
+        out.position = parse_position(table["position"], "fit.position")
     if "quantity" in table:
         if table["quantity"] not in QUANTITIES:
             raise UserError(

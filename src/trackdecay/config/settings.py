@@ -8,13 +8,13 @@ to plain data.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from functools import cache
 from typing import Any
 
 from trackdecay.bands import NOMINAL
 from trackdecay.config.grid import Scenario
+from trackdecay.config.positions import parse_positions
 from trackdecay.config.quantities import (
     FREQUENCY,
     LENGTH,
@@ -38,7 +38,6 @@ from trackdecay.study.settings import (
     MAX_WAVE_HALF_LENGTH,
     MIN_FEATURE_FREQUENCIES,
     MIN_FREQUENCIES,
-    NAMED_POSITIONS,
     OUTPUTS,
     StudySettings,
     position_label,
@@ -109,40 +108,11 @@ def _frequency_range(
     return low, high, step
 
 
-def _position(item: object, where: str) -> str:
-    """A named position, or a distance from a support (number in m or a length string)."""
-    if isinstance(item, str) and item in NAMED_POSITIONS:
-        return item
-    named = " or ".join(map(repr, NAMED_POSITIONS))
-    if isinstance(item, str) and not any(ch.isdigit() for ch in item):
-        try:
-            as_string(item, where, NAMED_POSITIONS)  # raises with "did you mean"
-        except UserError as exc:
-            raise UserError(f'{exc}, or a distance from a support such as "136 mm"') from None
-    try:
-        distance = parse_quantity(
-            item, where, Kind("m", "distance from a support", '"136 mm"', -math.inf)
-        )
-    except UserError as exc:
-        raise UserError(f"{exc}, or {named}") from None
-    return position_label(distance)
-
-
 def _positions(value: object, where: str) -> tuple[str, ...]:
-    items = value if isinstance(value, list) else [value]
-    if not items:
-        raise UserError(
-            f"{where} is empty; accepted: {', '.join(map(repr, NAMED_POSITIONS))} or a "
-            'distance from a support such as "136 mm"'
-        )
-    out = tuple(_position(item, f"{where}[{j}]") for j, item in enumerate(items))
-    if len(set(out)) != len(out):
-        raise UserError(
-            f"{where} = {value!r} repeats a position; give each of "
-            f'{", ".join(map(repr, NAMED_POSITIONS))} or a distance from a support ("136 mm") '
-            "once"
-        )
-    return out
+    """The positions as :class:`StudySettings` holds them: names, and distances as labels."""
+    return tuple(
+        p if isinstance(p, str) else position_label(p) for p in parse_positions(value, where)
+    )
 
 
 def _tdr(value: object, where: str) -> tuple[tuple[float, float], int, float]:
@@ -266,12 +236,13 @@ def parse_study(
         )
     tdr_bands, points, extent = _tdr(merged["tdr"], "study.tdr")
     wave_frequencies, free, half = _waves(merged["waves"], "study.waves")
+    positions = _positions(merged["positions"], "study.positions")
     try:
         settings = StudySettings(
             frequency=(low, high, step),
             band_min=tdr_bands[0],
             band_max=tdr_bands[1],
-            positions=_positions(merged["positions"], "study.positions"),
+            positions=positions,
             points_per_band=points,
             partition_extent_bays=extent,
             method=None if method == "auto" else method,  # type: ignore[arg-type]

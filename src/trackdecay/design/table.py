@@ -51,6 +51,7 @@ from trackdecay.bands import NOMINAL, Bands, third_octave_bands
 from trackdecay.config import FREQUENCY, LENGTH, STIFFNESS, Kind, parse_quantity
 from trackdecay.config.pass_by import KEYS as PASS_BY_KEYS
 from trackdecay.config.pass_by import build_pass_by, parse_pass_by
+from trackdecay.config.positions import parse_positions
 from trackdecay.design.inputs import MAX_BUDGETS
 from trackdecay.design.objectives import AGGREGATES, DEFAULT_OBJECTIVE, OBJECTIVES
 from trackdecay.design.result import SearchSettings
@@ -65,7 +66,7 @@ from trackdecay.design.space import (
 from trackdecay.errors import UserError
 from trackdecay.model import MAX_LOSS_FACTOR
 from trackdecay.noise.settings import PassBySettings
-from trackdecay.response import NAMED_POSITIONS, Position
+from trackdecay.response import Position
 
 KEYS = (
     "mass",
@@ -94,6 +95,8 @@ BAND_RANGE = (50.0, 5000.0)
 BUDGET = Kind("kg", "mass per sleeper bay", '"7.164 kg"', 0.0, MAX_BUDGET)
 LOSS = Kind("", "loss factor", "0.35", 0.0, MAX_LOSS_FACTOR)
 FRACTION = Kind("", "fraction", '"5 %"', 0.0, 1.0)
+#: Most force positions of a design (the objective is their mean: each is a solve).
+MAX_FORCE_POSITIONS = 10
 
 
 @dataclass(frozen=True)
@@ -194,18 +197,6 @@ def _bands(value: object, where: str) -> tuple[float, float]:
     return out[0], out[1]
 
 
-def _position(item: object, where: str) -> Position:
-    if isinstance(item, str) and item in NAMED_POSITIONS:
-        return item
-    if isinstance(item, str) and not any(ch.isdigit() for ch in item):
-        raise UserError(
-            f"{where} = {item!r} is not accepted; accepted: "
-            f"{', '.join(map(repr, NAMED_POSITIONS))} or a distance from a support such as "
-            '"136 mm"'
-        )
-    return parse_quantity(item, where, Kind("m", "distance from a support", '"136 mm"', -math.inf))
-
-
 def parse_design(table: object, base: Path = Path(), where: str = "design") -> DesignRequest:
     """Check a ``[design]`` table; relative paths (``spectrum``) are taken from ``base``."""
     given = _table(table, where, '[design] mass = "7.164 kg"')
@@ -217,13 +208,9 @@ def parse_design(table: object, base: Path = Path(), where: str = "design") -> D
         given.get("objective", DEFAULT_OBJECTIVE), f"{where}.objective", tuple(OBJECTIVES)
     )
     aggregate = _choice(given.get("aggregate", "mean"), f"{where}.aggregate", tuple(AGGREGATES))
-    positions_value = given.get("force_positions", ["midspan"])
-    items = positions_value if isinstance(positions_value, list) else [positions_value]
-    if not items or len(items) > 10:
-        raise UserError(f"{where}.force_positions must list 1 to 10 positions")
-    positions = tuple(_position(p, f"{where}.force_positions[{j}]") for j, p in enumerate(items))
-    if len(set(positions)) != len(positions):
-        raise UserError(f"{where}.force_positions = {_fmt(positions_value)} repeats a position")
+    positions = parse_positions(
+        given.get("force_positions", ["midspan"]), f"{where}.force_positions", MAX_FORCE_POSITIONS
+    )
     low, high = _bands(given.get("bands", {"min": 100.0, "max": 2000.0}), f"{where}.bands")
     bands = third_octave_bands(low, high)
     target = None
