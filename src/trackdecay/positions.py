@@ -2,7 +2,8 @@
 (layer 2, vocabulary; one home, imported wherever a position is named).
 
 It imports nothing of the model or numpy, so that the command line's parser can offer the
-names without loading the model (:mod:`trackdecay.commands._choices`).
+names without loading the model (:mod:`trackdecay.commands._choices`). A study file names a
+position (a name or a distance) by the one rule of :mod:`trackdecay.config.positions`.
 """
 
 from __future__ import annotations

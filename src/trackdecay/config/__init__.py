@@ -38,6 +38,8 @@ One module per part of a file:
 - :mod:`~trackdecay.config.grid`: grid axes and the scenarios they span;
 - :mod:`~trackdecay.config.settings`: the ``[study]`` table, built directly into a
   :class:`~trackdecay.study.StudySettings`;
+- :mod:`~trackdecay.config.positions`: a force or response position (a name or a distance),
+  read alike by ``[study]``, ``[design]`` and ``[fit]``;
 - :mod:`~trackdecay.config.study_file`: the :class:`Study`, load, parse and dump;
 - :mod:`~trackdecay.config.example`: the example of ``trackdecay init``.
 """
