@@ -203,7 +203,7 @@ def test_receptance_config_matches_the_library(tmp_path: Path, track_file: Path)
         (["--df", "0"], "--df must be a finite frequency > 0 Hz, got 0"),
         (
             ["--position", "nan"],
-            "argument --position: expected midspan, above_sleeper or a distance",
+            "argument --position: 'nan' is not finite; accepted: 'midspan', 'above_sleeper'",
         ),
     ],
 )

@@ -2,11 +2,15 @@
 
 ``[study] positions``, ``[design] force_positions`` and ``[fit] position`` go through
 :mod:`trackdecay.config.positions`; these tests hold the three to the same answers and the
-same messages, and check the command line's handling of a bad value for each.
+same messages, and check the command line's handling of a bad value for each. The command
+line's ``--position`` goes through the same rule: the same answers, the same messages after
+argparse's naming of the option.
 """
 
 from __future__ import annotations
 
+import argparse
+import csv
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -19,13 +23,15 @@ from tests.test_cli_commands import _user_error
 from tests.test_cli_design import STUDY as DESIGN_STUDY
 from tests.test_cli_design import _write_study
 from tests.test_cli_fit import GOOD_TDR, START_TRACK
-from trackdecay import config
+from trackdecay import config, response
 from trackdecay.calibration.fitfile import parse_fit_table
-from trackdecay.config.positions import ACCEPTED
+from trackdecay.cli import _command_modules, main
+from trackdecay.commands._common import position_arg
+from trackdecay.config.positions import ACCEPTED, parse_position, parse_position_text
+from trackdecay.config.quantities import shown
 from trackdecay.design.table import parse_design
 from trackdecay.errors import UserError
-from trackdecay.positions import NAMED_POSITIONS
-from trackdecay.response import POSITION_LIMIT
+from trackdecay.positions import NAMED_POSITIONS, POSITION_LIMIT
 from trackdecay.study import position_from_label
 
 SOURCE = "s.toml"
@@ -245,3 +251,155 @@ def test_fit_refuses_a_bad_position(tmp_path: Path, capsys: pytest.CaptureFixtur
     argv = ["fit", str(study), "--tdr", str(tmp_path / "tdr.csv"), "-o", str(tmp_path / "out")]
     _user_error(argv, message, tmp_path, capsys)
     _user_error(argv, f"accepted: {ACCEPTED}", tmp_path, capsys)
+
+
+# --------------------------------------------------------------------------------------------
+# The command line's --position: the same rule, as argparse's error (exit 2, nothing written)
+
+
+def test_the_limit_has_one_home() -> None:
+    """``response.POSITION_LIMIT`` (the engine's check) is the vocabulary's constant."""
+    assert response.POSITION_LIMIT is POSITION_LIMIT
+    with pytest.raises(ValueError, match=r"within \+-1e\+06 m"):
+        response.check_distance("x", math.nextafter(POSITION_LIMIT, math.inf))
+
+
+def _position_options() -> dict[str, argparse.Action]:
+    """Each command's ``--position`` option, by command name."""
+    options = {}
+    for module in _command_modules():
+        parser = argparse.ArgumentParser()
+        module.register(parser)
+        for action in parser._actions:
+            if "--position" in action.option_strings:
+                options[module.NAME] = action
+    return options
+
+
+#: Commands whose --position is a force or response position (``noise`` picks one of the
+#: positions a decay-rate file holds, by its label: any text, checked against the file).
+POSITION_COMMANDS = sorted(set(_position_options()) - {"noise"})
+
+
+def test_every_position_option_takes_the_rule() -> None:
+    options = _position_options()
+    assert {"fit", "receptance", "tdr", "waves"} <= set(POSITION_COMMANDS)
+    for name in POSITION_COMMANDS:
+        assert options[name].type is position_arg, name
+    assert options["noise"].type is None
+
+
+def _as_in_a_file(text: str) -> object:
+    """What a file writes for the command line's ``text``: a plain number is a number."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _command_line_and_file_agree(text: str) -> None:
+    """``--position text`` and the file's value give the same position, or the same message
+    after the value (the command line shows it as typed, without a key)."""
+    value = _as_in_a_file(text)
+    try:
+        expected: object = parse_position(value, "key")
+    except UserError as exc:
+        expected = exc
+    if not isinstance(expected, UserError):
+        assert position_arg(text) == expected
+        assert parse_position_text(text) == expected
+        return
+    head = f"key = {shown(value)}"
+    assert str(expected).startswith(head), expected
+    with pytest.raises(argparse.ArgumentTypeError) as refused:
+        position_arg(text)
+    assert str(refused.value) == repr(text) + str(expected).removeprefix(head)
+    assert str(refused.value).endswith(f"accepted: {ACCEPTED}")
+
+
+CLI_TEXTS = [
+    *NAMED_POSITIONS,
+    "0.136",
+    " 0.136 ",
+    "-0.272",
+    "136 mm",
+    "136mm",
+    "13.6 cm",
+    "1000 km",
+    "1e6",
+    "-1e6",
+    "1000.001 km",
+    "1e17",
+    "-2e6",
+    "1e999",
+    "nan",
+    "inf",
+    "-infinity",
+    "mid-span",
+    "Midspan",
+    "above sleeper",
+    "between",
+    "5 kg",
+    "1,5 m",
+    "nan m",
+    "",
+    " ",
+]
+
+
+@pytest.mark.parametrize("text", CLI_TEXTS, ids=repr)
+def test_the_command_line_takes_what_a_file_takes(text: str) -> None:
+    _command_line_and_file_agree(text)
+
+
+@given(st.text(alphabet=st.characters(blacklist_categories=("Cc", "Cs")), max_size=12))
+def test_any_text_gets_the_files_answer_on_the_command_line(text: str) -> None:
+    _command_line_and_file_agree(text)
+
+
+@given(st.floats(allow_nan=False), st.sampled_from(["", " m", " mm", " km"]))
+def test_any_distance_gets_the_files_answer_on_the_command_line(distance: float, unit: str) -> None:
+    _command_line_and_file_agree(f"{distance!r}{unit}")
+
+
+@pytest.mark.parametrize("command", POSITION_COMMANDS)
+@pytest.mark.parametrize(
+    ("text", "problem"),
+    [
+        ("mid-span", "is not a named position; did you mean 'midspan'? "),
+        ("Above_Sleeper", "is not a named position; did you mean 'above_sleeper'? "),
+        ("2000 km", "is out of range; "),
+        ("-1e17", "is out of range; "),
+        ("nan", "is not finite; "),
+        ("136 kg", "has dimension [mass], but a distance from a support in m is needed; "),
+    ],
+)
+def test_each_command_refuses_a_bad_position(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    command: str,
+    text: str,
+    problem: str,
+) -> None:
+    """Exit status 2, one line naming the option, the value, the problem and what is
+    accepted; nothing written (the value is refused while the command line is read)."""
+    monkeypatch.chdir(tmp_path)
+    message = (
+        f"error: trackdecay {command}: argument --position: {text!r} {problem}accepted: {ACCEPTED}"
+    )
+    argv = [command, f"--position={text}", "-o", str(tmp_path / "out")]
+    _user_error(argv, message, tmp_path, capsys)
+
+
+def test_receptance_takes_a_position_with_its_unit(tmp_path: Path) -> None:
+    """``--position "136 mm"`` computes what ``--position 0.136`` does."""
+    tables = []
+    for text in ("136 mm", "0.136"):
+        out = tmp_path / f"{text}.csv"
+        argv = ["receptance", "--position", text, "--fmin", "100", "--fmax", "300"]
+        assert main([*argv, "--df", "100", "-o", str(out)]) == 0
+        with out.open(newline="") as handle:
+            tables.append(list(csv.reader(handle)))
+    assert tables[0] == tables[1]
+    assert len(tables[0]) == 4

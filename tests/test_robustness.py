@@ -900,5 +900,6 @@ def test_far_position_is_refused_before_computing(
 ) -> None:
     out = tmp_path / "t.csv"
     message = user_error(capsys, ["tdr", f"--position={position}", "-o", str(out)], "--position")
-    assert "1e+06 m" in message
+    assert f"'{position}' is out of range" in message
+    assert "[-1e+06, 1e+06] m" in message
     assert not out.exists()

@@ -1,9 +1,11 @@
-"""The named force and response positions: their names and where they lie in a sleeper bay
-(layer 2, vocabulary; one home, imported wherever a position is named).
+"""The named force and response positions: their names, where they lie in a sleeper bay, and
+how far from the origin a distance may be (layer 2, vocabulary; one home, imported wherever a
+position is named).
 
 It imports nothing of the model or numpy, so that the command line's parser can offer the
-names without loading the model (:mod:`trackdecay.commands._choices`). A study file names a
-position (a name or a distance) by the one rule of :mod:`trackdecay.config.positions`.
+names without loading the model (:mod:`trackdecay.commands._choices`). A study file and the
+command line's ``--position`` name a position (a name or a distance) by the one rule of
+:mod:`trackdecay.config.positions`.
 """
 
 from __future__ import annotations
@@ -17,3 +19,6 @@ NAMED_POSITIONS: tuple[NamedPosition, ...] = get_args(NamedPosition)
 #: Where each named position lies: its distance from a support as a fraction of the sleeper
 #: bay [-].
 BAY_FRACTION: dict[NamedPosition, float] = dict(zip(NAMED_POSITIONS, (0.5, 0.0), strict=True))
+#: Largest distance of a position from the origin [m]: a double resolves 1e-10 m there (the
+#: engine's limit, :func:`trackdecay.response.check_distance`).
+POSITION_LIMIT = 1e6

@@ -7,9 +7,9 @@ track objects; they hold no physics.
 
 Positions along the rail are distances from a support [m]. Every :class:`Track` is periodic,
 so a position is reduced modulo the period before solving (exactly: ``fmod``), and a
-position is accepted within :data:`POSITION_LIMIT` of the origin, where a double still places
-it to 1e-10 m (beyond, the period's own rounding error, ``2^-53 |x| / P`` periods, moves it
-by more).
+position is accepted within :data:`~trackdecay.positions.POSITION_LIMIT` of the origin, where
+a double still places it to 1e-10 m (beyond, the period's own rounding error,
+``2^-53 |x| / P`` periods, moves it by more).
 
 The exact periodic solution of a track on a frequency grid does not depend on the force
 position: :func:`solve_track` solves it once (and keeps the last few solutions), and
@@ -29,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from trackdecay import periodic, truncated
 from trackdecay.model import Track
-from trackdecay.positions import BAY_FRACTION, NAMED_POSITIONS, NamedPosition
+from trackdecay.positions import BAY_FRACTION, NAMED_POSITIONS, POSITION_LIMIT, NamedPosition
 
 if TYPE_CHECKING:
     import pandas as pd  # type: ignore[import-untyped]
@@ -77,8 +77,6 @@ DEFAULT_TOLERANCE = 0.01
 INITIAL_SUPPORTS = 41
 #: Largest number of supports the automatic choice will use.
 MAX_SUPPORTS = 401
-#: Largest distance of a position from the origin [m]: a double resolves 1e-10 m there.
-POSITION_LIMIT = 1e6
 #: Number of solved tracks :func:`solve_track` keeps.
 SOLUTION_CACHE_SIZE = 16
 
@@ -276,7 +274,8 @@ class TruncationWarning(UserWarning):
 
 
 def check_distance(name: str, value: float) -> float:
-    """``value`` [m] if finite and within :data:`POSITION_LIMIT`, else ``ValueError``."""
+    """``value`` [m] if finite and within :data:`~trackdecay.positions.POSITION_LIMIT`, else
+    ``ValueError``."""
     if not math.isfinite(value) or abs(value) > POSITION_LIMIT:
         raise ValueError(
             f"{name} must be a finite distance in m within +-{POSITION_LIMIT:g} m of a support "
@@ -289,7 +288,7 @@ def resolve_position(track: Track, position: Position) -> tuple[float, str]:
     """Position along the rail [m] from a support, and its label.
 
     Raises ``ValueError`` for an unknown name or a distance that is not finite or lies beyond
-    :data:`POSITION_LIMIT`.
+    :data:`~trackdecay.positions.POSITION_LIMIT`.
     """
     named = ", ".join(map(repr, NAMED_POSITIONS))
     if isinstance(position, str):

@@ -287,25 +287,22 @@ def frequency_grid(
 
 
 def position_arg(text: str) -> str | float:
-    """argparse type of ``--position``: ``midspan``, ``above_sleeper`` or a distance in m."""
-    from trackdecay.response import POSITION_LIMIT
+    """argparse type of ``--position``: a position as a study file gives one, by the same rule
+    (:func:`trackdecay.config.positions.parse_position_text`): ``midspan``, ``above_sleeper``
+    (a near miss gets a "did you mean"), a distance from a support in m, or one with its unit
+    (``"136 mm"``), within :data:`~trackdecay.positions.POSITION_LIMIT`.
 
+    The rule is imported when a value is given, not when the parser is built (``--help``);
+    a named position, the options' default, needs none of it.
+    """
     if text in POSITIONS:
         return text
+    from trackdecay.config.positions import parse_position_text
+
     try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(
-            f"expected midspan, above_sleeper or a distance from a support in m, got {text!r}"
-        )
-    if abs(value) > POSITION_LIMIT:
-        raise argparse.ArgumentTypeError(
-            f"{text!r} m is too far from the origin: a distance within +-{POSITION_LIMIT:g} m "
-            "of a support (the track is periodic: give the position within one period)"
-        )
-    return value
+        return parse_position_text(text)
+    except UserError as exc:  # argparse names the option: "argument --position: <message>"
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 # --------------------------------------------------------------------------------------------

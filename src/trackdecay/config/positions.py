@@ -1,13 +1,14 @@
 """A force or response position in a study file: a named position or a distance (layer 3).
 
 ``[study] positions``, ``[design] force_positions`` and ``[fit] position`` take the same
-values, checked here with one message:
+values, checked here with one message (and the command line's ``--position`` too, through
+:func:`parse_position_text`):
 
 * a name of :data:`trackdecay.positions.NAMED_POSITIONS` (``"midspan"``, ``"above_sleeper"``),
   spelt as there (a near miss, ``"mid-span"`` or ``"Midspan"``, gets a "did you mean");
 * a distance from a support [m]: a plain number in m, or a string with its unit (``"136 mm"``,
   parsed by :func:`trackdecay.units.parse_text`), within
-  :data:`~trackdecay.response.POSITION_LIMIT` of the origin (the engine's own limit). It is not
+  :data:`trackdecay.positions.POSITION_LIMIT` of the origin (the engine's own limit). It is not
   checked against the bay: every track is periodic, and a distance beyond the bay is the same
   point as one inside it.
 
@@ -17,6 +18,9 @@ wrote it, the value, the problem, and what is accepted (:data:`ACCEPTED`)::
     study.positions[1] = 'mid-span' is not a named position; did you mean 'midspan'? accepted:
     'midspan', 'above_sleeper' or a distance from a support in [-1e+06, 1e+06] m, such as 0.136
     or "136 mm"
+
+Without a key path (``where=""``, the command line's parser names the option itself) the
+message starts with the value.
 """
 
 from __future__ import annotations
@@ -24,14 +28,16 @@ from __future__ import annotations
 import difflib
 import math
 from collections.abc import Sequence
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 from trackdecay import units
 from trackdecay.config.quantities import shown
 from trackdecay.errors import UserError
-from trackdecay.positions import NAMED_POSITIONS
-from trackdecay.response import POSITION_LIMIT, Position
+from trackdecay.positions import NAMED_POSITIONS, POSITION_LIMIT
 from trackdecay.study.settings import position_label
+
+if TYPE_CHECKING:
+    from trackdecay.response import Position
 
 #: What a position of a study file may be, for messages.
 ACCEPTED = (
@@ -54,7 +60,8 @@ def parse_position(value: object, where: str) -> Position:
     value : object
         As the file gives it: a name, a number in m, or a string with a length unit.
     where : str
-        The key path the file wrote (``"study.positions[0]"``), for messages.
+        The key path the file wrote (``"study.positions[0]"``), for messages; ``""``: none
+        (the message starts with the value).
 
     Returns
     -------
@@ -66,28 +73,68 @@ def parse_position(value: object, where: str) -> Position:
     UserError
         In the format of the module docstring.
     """
+    return _position(value, where, shown(value))
+
+
+def parse_position_text(text: str, where: str = "") -> Position:
+    """A position written as text, as on the command line (``--position 136mm``).
+
+    The rule of :func:`parse_position`, but for a plain number written as text, which is
+    taken in m (on a command line every value is text: there are no quotes to tell a number
+    from a string, as a file has).
+
+    Parameters
+    ----------
+    text : str
+        A name, a plain number in m, or a distance with its unit (``"136 mm"``).
+    where : str
+        The option or key the text was given for, for messages; ``""``: none (argparse names
+        the option itself).
+
+    Returns
+    -------
+    str or float
+        The name, or the distance from a support [m].
+
+    Raises
+    ------
+    UserError
+        In the format of the module docstring, showing ``text`` as written.
+    """
+    try:
+        number = float(text)
+    except ValueError:
+        return _position(text, where, repr(text))
+    return _position(number, where, repr(text))
+
+
+def _position(value: object, where: str, written: str) -> Position:
+    """:func:`parse_position` of ``value``, shown in messages as ``written``."""
+    head = f"{where} = {written}" if where else written
     if isinstance(value, str) and value in NAMED_POSITIONS:
-        return cast(Position, value)
+        return cast("Position", value)
     if isinstance(value, str) and not any(ch.isdigit() for ch in value):
         close = difflib.get_close_matches(value.lower(), NAMED_POSITIONS, n=1, cutoff=0.6)
         guess = f"did you mean {close[0]!r}? " if close else ""
-        raise _refused(f"{where} = {value!r} is not a named position", guess)
+        raise _refused(f"{head} is not a named position", guess)
     if isinstance(value, str):
-        try:  # the one parser of quantities; its message is "<problem>; <how to write one>"
+        try:  # the one parser of quantities; its message is "<where> = <value> <problem>; <how
+            # to write one>": the problem is kept, after this message's own head
             distance = units.parse_text(value, "m", where, _WHAT, '"136 mm"')
         except ValueError as exc:
-            raise _refused(str(exc).rpartition("; ")[0]) from None
+            problem = str(exc).rpartition("; ")[0].removeprefix(f"{where} = {value!r}")
+            raise _refused(head + problem) from None
     elif isinstance(value, (int, float)) and not isinstance(value, bool):
         try:
             distance = float(value)
         except OverflowError:  # an integer beyond any double: out of range below
             distance = math.inf
         if math.isnan(distance):
-            raise _refused(f"{where} = {shown(value)} is not finite")
+            raise _refused(f"{head} is not finite")
     else:
-        raise _refused(f"{where} = {shown(value)} is neither a name nor a distance")
+        raise _refused(f"{head} is neither a name nor a distance")
     if not abs(distance) <= POSITION_LIMIT:
-        raise _refused(f"{where} = {shown(value)} is out of range")
+        raise _refused(f"{head} is out of range")
     return distance + 0.0  # -0.0 is 0.0
 
 
