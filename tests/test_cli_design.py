@@ -169,7 +169,8 @@ def test_design_study_files_run(designed: Path, tmp_path: Path) -> None:
         (
             ('aggregate = "worst"', 'bands = { min = "20 Hz", max = "2000 Hz" }'),
             [],
-            "design.bands.min = 20 Hz is not accepted",
+            "design.bands.min = '20 Hz' is out of range; accepted: the nominal "
+            "one-third-octave band centres 50, 63,",
         ),
         (
             ('aggregate = "worst"', 'position = { min = "300 mm", max = "700 mm" }'),

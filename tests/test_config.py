@@ -10,6 +10,7 @@ import contextlib
 import dataclasses
 import math
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -19,6 +20,9 @@ from hypothesis import strategies as st
 
 from tests.strategies import tracks
 from trackdecay import config
+from trackdecay.bands import NOMINAL
+from trackdecay.calibration.fitfile import parse_fit_table
+from trackdecay.design.table import parse_design
 from trackdecay.errors import UserError
 from trackdecay.model import Track
 from trackdecay.presets import RAIL_DAMPER, reference_track
@@ -567,3 +571,65 @@ def test_position_errors_say_distances_are_accepted(value: str) -> None:
     assert "'midspan'" in message
     assert "'above_sleeper'" in message
     assert "distance from a support" in message
+
+
+# --------------------------------------------------------------------------------------------
+# One check of a band range and of unknown keys for the study, design and fit tables
+
+
+def _refusal(parse: Callable[[], object]) -> str:
+    with pytest.raises(UserError) as exc:
+        parse()
+    return str(exc.value).removeprefix("s.toml: ")
+
+
+def _study_band(value: object) -> float:
+    return config.parse(
+        {"study": {"tdr": {"min": value, "max": 20000}}}, "s.toml"
+    ).settings.band_min
+
+
+def _design_band(value: object) -> float:
+    return float(parse_design({"bands": {"min": value, "max": 5000}}).bands.nominal[0])
+
+
+@pytest.mark.parametrize(
+    ("value", "nominal"),
+    [(1000, 1000), ("1 kHz", 1000), ("1000 Hz", 1000), (1000 * (1 + 1e-10), 1000), (50, 50)],
+)
+def test_a_nominal_centre_is_read_alike_by_study_and_design(value: object, nominal: float) -> None:
+    """Within 1e-9 of a nominal centre, in any unit, both take that centre exactly."""
+    assert _study_band(value) == _design_band(value) == nominal
+
+
+@pytest.mark.parametrize("value", ["110 Hz", 1000 * (1 + 1e-8), "1.1 kHz", 99])
+def test_a_band_that_is_no_nominal_centre_gets_one_message(value: object) -> None:
+    """The study's and the design's messages differ only in the key and the centres they
+    accept (the design's 50-5000 Hz)."""
+    problem = f" = {value!r} is not a nominal one-third-octave band centre; accepted: "
+    study = _refusal(lambda: _study_band(value))
+    design = _refusal(lambda: _design_band(value))
+    assert study == f"study.tdr.min{problem}{', '.join(f'{n:g}' for n in NOMINAL)} Hz"
+    assert design.startswith(f"design.bands.min{problem}50, 63, ")
+    assert design.endswith(", 4000, 5000 Hz")
+
+
+@pytest.mark.parametrize("value", ["40 Hz", "6.3 kHz", 20000])
+def test_a_nominal_centre_beyond_the_design_bands_is_out_of_range(value: object) -> None:
+    assert _study_band(value) in NOMINAL
+    design = _refusal(lambda: _design_band(value))
+    assert design.startswith(f"design.bands.min = {value!r} is out of range; accepted: the ")
+    assert "centres 50, 63," in design
+
+
+@pytest.mark.parametrize("key", ["colour", "my key", "x.y"])
+def test_unknown_keys_are_named_alike_in_study_design_and_fit(key: str) -> None:
+    """One check of keys: plain keys as written, others quoted; the accepted keys listed."""
+    named = key if key == "colour" else repr(key)
+    for where, parse in (
+        ("study", lambda: config.parse({"study": {key: 1}}, "s.toml")),
+        ("design", lambda: parse_design({key: 1})),
+        ("fit", lambda: parse_fit_table({key: 1}, "s.toml")),
+        ("fit.settings", lambda: parse_fit_table({"settings": {key: 1}}, "s.toml")),
+    ):
+        assert _refusal(parse).startswith(f"unknown key {where}.{named}; accepted: "), where

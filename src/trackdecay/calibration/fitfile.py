@@ -27,7 +27,6 @@ off before it is parsed. Every problem raises :class:`~trackdecay.errors.UserErr
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -43,6 +42,7 @@ from trackdecay.calibration.predict import DECAY_MODELS, Accuracy
 from trackdecay.calibration.residuals import spectrum_weight
 from trackdecay.calibration.settings import FitSettings
 from trackdecay.config.positions import parse_position
+from trackdecay.config.quantities import check_keys
 from trackdecay.errors import UserError
 from trackdecay.model import Track
 from trackdecay.response import Position
@@ -97,14 +97,6 @@ class FitOptions:
     measurements: dict[str, Mapping[str, Any]] = field(default_factory=dict)
 
 
-def _keys(table: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
-    for key in table:
-        if key not in allowed:
-            close = difflib.get_close_matches(str(key), list(allowed), n=1, cutoff=0.6)
-            guess = f"did you mean {close[0]!r}? " if close else ""
-            raise UserError(f"unknown key {where}.{key}; {guess}accepted: {', '.join(allowed)}")
-
-
 def _bool(value: object, where: str) -> bool:
     if not isinstance(value, bool):
         raise UserError(f"{where} = {value!r} must be true or false")
@@ -140,7 +132,7 @@ def _integer(value: object, where: str, low: int = 1) -> int:
 def _settings(table: object, where: str) -> FitSettings:
     if not isinstance(table, Mapping):
         raise UserError(f"{where} must be a table")
-    _keys(table, SETTINGS_KEYS, where)
+    check_keys(table, SETTINGS_KEYS, where)
     base = FitSettings()
     numbers = {
         k: _integer(v, f"{where}.{k}", 2 if k in ("popsize", "local_evaluations") else 1)
@@ -197,7 +189,7 @@ def parse_fit_table(table: object, source: str = "") -> FitOptions:
 def _parse_fit(table: object) -> FitOptions:
     if not isinstance(table, Mapping):
         raise UserError("fit must be a table ([fit])")
-    _keys(table, FIT_KEYS, "fit")
+    check_keys(table, FIT_KEYS, "fit")
     out = FitOptions()
     if "free" in table:
         out.free = _names(table["free"], "fit.free")
@@ -239,7 +231,7 @@ def _parse_fit(table: object) -> FitOptions:
         weights = table["weights"]
         if not isinstance(weights, Mapping):
             raise UserError("fit.weights must be a table such as { tdr = 1.0, receptance = 0.5 }")
-        _keys(weights, WEIGHT_KEYS, "fit.weights")
+        check_keys(weights, WEIGHT_KEYS, "fit.weights")
         for key, value in weights.items():
             w = config.parse_quantity(
                 value, f"fit.weights.{key}", config.Kind("", "weight", "1.0", 0.0, math.inf, False)
@@ -254,7 +246,7 @@ def _parse_fit(table: object) -> FitOptions:
         for label, override in given.items():
             if not isinstance(override, Mapping):
                 raise UserError(f"fit.measurements.{label} must be a table of [track] keys")
-            _keys(override, config.TRACK_KEYS, f"fit.measurements.{label}")
+            check_keys(override, config.TRACK_KEYS, f"fit.measurements.{label}")
             out.measurements[str(label)] = override
     return out
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from trackdecay import units
+from trackdecay.bands import NOMINAL
 from trackdecay.errors import UserError
 from trackdecay.model import MAX_LOSS_FACTOR
 from trackdecay.study.settings import MAX_FREQUENCY
@@ -113,6 +114,48 @@ def parse_quantity(value: object, where: str, kind: Kind) -> float:
             f"{lo}{kind.low:g}, {high}{')' if math.isinf(kind.high) else ']'}{unit}"
         )
     return number
+
+
+def nominal_band(
+    value: object, where: str, low: float = NOMINAL[0], high: float = NOMINAL[-1]
+) -> float:
+    """A nominal one-third-octave band centre [Hz] of :data:`trackdecay.bands.NOMINAL` in
+    ``[low, high]``: the first or last band of a range of bands.
+
+    Parameters
+    ----------
+    value : object
+        A frequency as the file gives it (:data:`FREQUENCY`: a number in Hz or a string with
+        its unit); within 1e-9 relative of a nominal centre, it is that centre.
+    where : str
+        The key path the file wrote, for messages.
+    low, high : float
+        The nominal centres accepted [Hz] (default: all of them).
+
+    Returns
+    -------
+    float
+        The nominal centre [Hz].
+
+    Raises
+    ------
+    UserError
+        Naming ``where``, the value, and the centres accepted.
+    """
+    frequency = parse_quantity(value, where, FREQUENCY)
+    nominal = min(NOMINAL, key=lambda n: abs(n - frequency))
+    allowed = ", ".join(f"{n:g}" for n in NOMINAL if low <= n <= high)
+    if abs(nominal - frequency) > 1e-9 * nominal:
+        raise UserError(
+            f"{where} = {shown(value)} is not a nominal one-third-octave band centre; "
+            f"accepted: {allowed} Hz"
+        )
+    if not low <= nominal <= high:
+        raise UserError(
+            f"{where} = {shown(value)} is out of range; accepted: the nominal one-third-octave "
+            f"band centres {allowed} Hz"
+        )
+    return float(nominal)
 
 
 # --------------------------------------------------------------------------------------------

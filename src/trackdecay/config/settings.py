@@ -12,7 +12,6 @@ from collections.abc import Mapping, Sequence
 from functools import cache
 from typing import Any
 
-from trackdecay.bands import NOMINAL
 from trackdecay.config.grid import Scenario
 from trackdecay.config.positions import parse_positions
 from trackdecay.config.quantities import (
@@ -23,6 +22,7 @@ from trackdecay.config.quantities import (
     as_string,
     as_table,
     check_keys,
+    nominal_band,
     parse_quantity,
     shown,
 )
@@ -119,16 +119,7 @@ def _tdr(value: object, where: str) -> tuple[tuple[float, float], int, float]:
     table = as_table(value, where, 'a table {min = "100 Hz", max = "2000 Hz"}')
     check_keys(table, ["min", "max", "points_per_band", "extent_bays"], where)
     merged = {**study_defaults()["tdr"], **table}
-    out = []
-    for key in ("min", "max"):
-        f = parse_quantity(merged[key], f"{where}.{key}", FREQUENCY)
-        nominal = min(NOMINAL, key=lambda n: abs(n - f))
-        if abs(nominal - f) > 1e-9 * nominal:
-            raise UserError(
-                f"{where}.{key} = {shown(merged[key])} is not a nominal one-third-octave band "
-                f"centre; accepted: {', '.join(f'{n:g}' for n in NOMINAL)} Hz"
-            )
-        out.append(float(nominal))
+    out = [nominal_band(merged[key], f"{where}.{key}") for key in ("min", "max")]
     if out[1] < out[0]:
         raise UserError(
             f"{where}.max = {shown(merged['max'])} is below {where}.min = {shown(merged['min'])}"

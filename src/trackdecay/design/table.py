@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -52,6 +52,7 @@ from trackdecay.config import FREQUENCY, LENGTH, STIFFNESS, Kind, parse_quantity
 from trackdecay.config.pass_by import KEYS as PASS_BY_KEYS
 from trackdecay.config.pass_by import build_pass_by, parse_pass_by
 from trackdecay.config.positions import parse_positions
+from trackdecay.config.quantities import check_keys, nominal_band
 from trackdecay.design.inputs import MAX_BUDGETS
 from trackdecay.design.objectives import AGGREGATES, DEFAULT_OBJECTIVE, OBJECTIVES
 from trackdecay.design.result import SearchSettings
@@ -124,16 +125,6 @@ def _fmt(value: object) -> str:
     return repr(value)
 
 
-def _check_keys(table: Mapping[str, Any], allowed: tuple[str, ...], where: str) -> None:
-    import difflib
-
-    for key in table:
-        if key not in allowed:
-            close = difflib.get_close_matches(str(key), list(allowed), n=1, cutoff=0.6)
-            guess = f"did you mean {close[0]!r}? " if close else ""
-            raise UserError(f"unknown key {where}.{key}; {guess}accepted: {', '.join(allowed)}")
-
-
 def _table(value: object, where: str, example: str) -> Mapping[str, Any]:
     if not isinstance(value, Mapping):
         raise UserError(f"{where} = {_fmt(value)} must be a table, e.g. {example}")
@@ -169,38 +160,35 @@ def parse_budgets(value: object, where: str = "design.mass") -> tuple[float, ...
 
 
 def _range(value: object, where: str, kind: Kind, example: str) -> tuple[float, float]:
+    """``(min, max)`` of a table ``{ min = ..., max = ... }`` of quantities of ``kind``."""
+    return _pair(value, where, example, lambda item, key: parse_quantity(item, key, kind))
+
+
+def _bands(value: object, where: str) -> tuple[float, float]:
+    """``(min, max)`` nominal band centres [Hz] within :data:`BAND_RANGE`."""
+    example = '{ min = "100 Hz", max = "2000 Hz" }'
+    return _pair(value, where, example, lambda item, key: nominal_band(item, key, *BAND_RANGE))
+
+
+def _pair(
+    value: object, where: str, example: str, read: Callable[[object, str], float]
+) -> tuple[float, float]:
+    """``(min, max)`` of a table ``{ min = ..., max = ... }``, each ``read(item, key path)``."""
     table = _table(value, where, example)
-    _check_keys(table, ("min", "max"), where)
+    check_keys(table, ("min", "max"), where)
     if "min" not in table or "max" not in table:
         raise UserError(f"{where} needs both min and max, e.g. {example}")
-    low = parse_quantity(table["min"], f"{where}.min", kind)
-    high = parse_quantity(table["max"], f"{where}.max", kind)
+    low = read(table["min"], f"{where}.min")
+    high = read(table["max"], f"{where}.max")
     if high < low:
         raise UserError(f"{where}.max = {_fmt(table['max'])} is below {where}.min")
     return low, high
 
 
-def _bands(value: object, where: str) -> tuple[float, float]:
-    example = '{ min = "100 Hz", max = "2000 Hz" }'
-    low, high = _range(value, where, FREQUENCY, example)
-    out = []
-    for key, f in (("min", low), ("max", high)):
-        nominal = min(NOMINAL, key=lambda n: abs(n - f))
-        inside = BAND_RANGE[0] <= nominal <= BAND_RANGE[1]
-        if abs(nominal - f) > 1e-9 * nominal or not inside:
-            allowed = [n for n in NOMINAL if BAND_RANGE[0] <= n <= BAND_RANGE[1]]
-            raise UserError(
-                f"{where}.{key} = {f:g} Hz is not accepted; a nominal one-third-octave centre in "
-                f"{BAND_RANGE[0]:g}-{BAND_RANGE[1]:g} Hz: {', '.join(f'{n:g}' for n in allowed)}"
-            )
-        out.append(float(nominal))
-    return out[0], out[1]
-
-
 def parse_design(table: object, base: Path = Path(), where: str = "design") -> DesignRequest:
     """Check a ``[design]`` table; relative paths (``spectrum``) are taken from ``base``."""
     given = _table(table, where, '[design] mass = "7.164 kg"')
-    _check_keys(given, KEYS, where)
+    check_keys(given, KEYS, where)
     budgets = parse_budgets(given["mass"], f"{where}.mass") if "mass" in given else None
     stages = _integer(given.get("stages", 2), f"{where}.stages", 1, MAX_STAGES)
     layout = _choice(given.get("layout", "chain"), f"{where}.layout", LAYOUTS)
@@ -294,7 +282,7 @@ def check_rail_share(pass_by: PassBySettings, bands: Bands, where: str) -> None:
 
 def _search(value: object, where: str) -> SearchSettings:
     table = _table(value, where, "{ population = 8, generations = 60 }")
-    _check_keys(table, SEARCH_KEYS, where)
+    check_keys(table, SEARCH_KEYS, where)
     defaults = SearchSettings()
     polish = table.get("polish_evaluations", defaults.polish_evaluations)
     tolerance = table.get("tolerance", defaults.tolerance)
