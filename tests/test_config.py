@@ -633,3 +633,16 @@ def test_unknown_keys_are_named_alike_in_study_design_and_fit(key: str) -> None:
         ("fit.settings", lambda: parse_fit_table({"settings": {key: 1}}, "s.toml")),
     ):
         assert _refusal(parse).startswith(f"unknown key {where}.{named}; accepted: "), where
+
+
+def test_design_choices_and_integers_are_read_as_in_the_study_table() -> None:
+    """A near miss of a choice gets a "did you mean"; a whole float is an integer."""
+    with pytest.raises(UserError, match=r"design\.layout = 'chian' is not accepted; did you mean"):
+        parse_design({"layout": "chian"})
+    with pytest.raises(UserError, match=r"design\.aggregate = 3 must be one of 'mean', 'worst'"):
+        parse_design({"aggregate": 3})
+    assert parse_design({"stages": 2.0}).stages == 2
+    with pytest.raises(UserError, match=r"design\.stages = 2\.5 must be an integer in \[1, 3\]"):
+        parse_design({"stages": 2.5})
+    with pytest.raises(UserError, match=r"design\.search = 5 must be a table, e.g. \{ popul"):
+        parse_design({"search": 5})

@@ -39,10 +39,9 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -52,7 +51,14 @@ from trackdecay.config import FREQUENCY, LENGTH, STIFFNESS, Kind, parse_quantity
 from trackdecay.config.pass_by import KEYS as PASS_BY_KEYS
 from trackdecay.config.pass_by import build_pass_by, parse_pass_by
 from trackdecay.config.positions import parse_positions
-from trackdecay.config.quantities import check_keys, nominal_band
+from trackdecay.config.quantities import (
+    as_integer,
+    as_string,
+    as_table,
+    check_keys,
+    nominal_band,
+    shown,
+)
 from trackdecay.design.inputs import MAX_BUDGETS
 from trackdecay.design.objectives import AGGREGATES, DEFAULT_OBJECTIVE, OBJECTIVES
 from trackdecay.design.result import SearchSettings
@@ -121,30 +127,6 @@ class DesignRequest:
     """Vehicle, track and roughness of the pass-by change (``[design.pass_by]``)."""
 
 
-def _fmt(value: object) -> str:
-    return repr(value)
-
-
-def _table(value: object, where: str, example: str) -> Mapping[str, Any]:
-    if not isinstance(value, Mapping):
-        raise UserError(f"{where} = {_fmt(value)} must be a table, e.g. {example}")
-    return value
-
-
-def _choice(value: object, where: str, choices: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in choices:
-        raise UserError(
-            f"{where} = {_fmt(value)} is not accepted; accepted: {', '.join(map(repr, choices))}"
-        )
-    return value
-
-
-def _integer(value: object, where: str, low: int, high: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-        raise UserError(f"{where} = {_fmt(value)} is out of range; an integer in [{low}, {high}]")
-    return value
-
-
 def parse_budgets(value: object, where: str = "design.mass") -> tuple[float, ...]:
     """Mass budgets per bay [kg], ascending: one quantity or a list of them."""
     items = value if isinstance(value, list) else [value]
@@ -155,7 +137,7 @@ def parse_budgets(value: object, where: str = "design.mass") -> tuple[float, ...
         for j, item in enumerate(items)
     ]
     if len(set(budgets)) != len(budgets):
-        raise UserError(f"{where} = {_fmt(value)} repeats a budget")
+        raise UserError(f"{where} = {shown(value)} repeats a budget")
     return tuple(sorted(budgets))
 
 
@@ -174,28 +156,28 @@ def _pair(
     value: object, where: str, example: str, read: Callable[[object, str], float]
 ) -> tuple[float, float]:
     """``(min, max)`` of a table ``{ min = ..., max = ... }``, each ``read(item, key path)``."""
-    table = _table(value, where, example)
+    table = as_table(value, where, f"a table, e.g. {example}")
     check_keys(table, ("min", "max"), where)
     if "min" not in table or "max" not in table:
         raise UserError(f"{where} needs both min and max, e.g. {example}")
     low = read(table["min"], f"{where}.min")
     high = read(table["max"], f"{where}.max")
     if high < low:
-        raise UserError(f"{where}.max = {_fmt(table['max'])} is below {where}.min")
+        raise UserError(f"{where}.max = {shown(table['max'])} is below {where}.min")
     return low, high
 
 
 def parse_design(table: object, base: Path = Path(), where: str = "design") -> DesignRequest:
     """Check a ``[design]`` table; relative paths (``spectrum``) are taken from ``base``."""
-    given = _table(table, where, '[design] mass = "7.164 kg"')
+    given = as_table(table, where, 'a table, e.g. [design] mass = "7.164 kg"')
     check_keys(given, KEYS, where)
     budgets = parse_budgets(given["mass"], f"{where}.mass") if "mass" in given else None
-    stages = _integer(given.get("stages", 2), f"{where}.stages", 1, MAX_STAGES)
-    layout = _choice(given.get("layout", "chain"), f"{where}.layout", LAYOUTS)
-    objective = _choice(
+    stages = as_integer(given.get("stages", 2), f"{where}.stages", 1, MAX_STAGES)
+    layout = as_string(given.get("layout", "chain"), f"{where}.layout", LAYOUTS)
+    objective = as_string(
         given.get("objective", DEFAULT_OBJECTIVE), f"{where}.objective", tuple(OBJECTIVES)
     )
-    aggregate = _choice(given.get("aggregate", "mean"), f"{where}.aggregate", tuple(AGGREGATES))
+    aggregate = as_string(given.get("aggregate", "mean"), f"{where}.aggregate", tuple(AGGREGATES))
     positions = parse_positions(
         given.get("force_positions", ["midspan"]), f"{where}.force_positions", MAX_FORCE_POSITIONS
     )
@@ -214,7 +196,7 @@ def parse_design(table: object, base: Path = Path(), where: str = "design") -> D
     if "spectrum" in given:
         text = given["spectrum"]
         if not isinstance(text, str) or not text.strip():
-            raise UserError(f"{where}.spectrum = {_fmt(text)} must be the path of a CSV file")
+            raise UserError(f"{where}.spectrum = {shown(text)} must be the path of a CSV file")
         spectrum = Path(text) if Path(text).is_absolute() else base / text
     stiffness = DEFAULT_STIFFNESS
     if "stiffness" in given:
@@ -230,22 +212,24 @@ def parse_design(table: object, base: Path = Path(), where: str = "design") -> D
         )
         if fraction * stages >= 1 or fraction >= 1:
             raise UserError(
-                f"{where}.min_mass_fraction = {_fmt(given['min_mass_fraction'])} leaves no room "
+                f"{where}.min_mass_fraction = {shown(given['min_mass_fraction'])} leaves no room "
                 f"for {stages} stages; accepted: a fraction in (0, {1 / stages:g})"
             )
     position = None
     if "position" in given and given["position"] != "fixed":
         example = '{ min = "50 mm", max = "272 mm" } or "fixed"'
         if isinstance(given["position"], str):
-            raise UserError(f"{where}.position = {_fmt(given['position'])}; accepted: {example}")
+            raise UserError(f"{where}.position = {shown(given['position'])}; accepted: {example}")
         position = _range(given["position"], f"{where}.position", LENGTH, example)
     resonance = None
     if "min_resonance" in given:
         resonance = parse_quantity(given["min_resonance"], f"{where}.min_resonance", FREQUENCY)
-    seed = _integer(given.get("seed", 0), f"{where}.seed", 0, 2**32 - 1)
+    seed = as_integer(given.get("seed", 0), f"{where}.seed", 0, 2**32 - 1)
     search = _search(given.get("search", {}), f"{where}.search")
     pass_by_where = f"{where}.pass_by"
-    pass_by_table = _table(given.get("pass_by", {}), pass_by_where, '{ speed = "130 km/h" }')
+    pass_by_table = as_table(
+        given.get("pass_by", {}), pass_by_where, 'a table, e.g. { speed = "130 km/h" }'
+    )
     fields = parse_pass_by(pass_by_table, pass_by_where, base)
     pass_by = build_pass_by(fields, dict.fromkeys(PASS_BY_KEYS, pass_by_where))
     check_rail_share(pass_by, bands, f"{pass_by_where}.rail_share")
@@ -281,7 +265,7 @@ def check_rail_share(pass_by: PassBySettings, bands: Bands, where: str) -> None:
 
 
 def _search(value: object, where: str) -> SearchSettings:
-    table = _table(value, where, "{ population = 8, generations = 60 }")
+    table = as_table(value, where, "a table, e.g. { population = 8, generations = 60 }")
     check_keys(table, SEARCH_KEYS, where)
     defaults = SearchSettings()
     polish = table.get("polish_evaluations", defaults.polish_evaluations)
@@ -292,20 +276,20 @@ def _search(value: object, where: str) -> SearchSettings:
         or not (0 <= tolerance <= 10 and math.isfinite(tolerance))
     ):
         raise UserError(
-            f"{where}.tolerance = {_fmt(tolerance)} is out of range; a number in [0, 10]"
+            f"{where}.tolerance = {shown(tolerance)} is out of range; a number in [0, 10]"
         )
     return SearchSettings(
-        population=_integer(
+        population=as_integer(
             table.get("population", defaults.population), f"{where}.population", 1, 100
         ),
-        generations=_integer(
+        generations=as_integer(
             table.get("generations", defaults.generations), f"{where}.generations", 1, 10_000
         ),
         tolerance=float(tolerance),
         polish_evaluations=None
         if polish is None
-        else _integer(polish, f"{where}.polish_evaluations", 0, 100_000),
-        points_per_band=_integer(
+        else as_integer(polish, f"{where}.polish_evaluations", 0, 100_000),
+        points_per_band=as_integer(
             table.get("points_per_band", defaults.points_per_band),
             f"{where}.points_per_band",
             1,
