@@ -377,6 +377,56 @@ def _result(
     scale = np.array([v.scale for v in variables])
     found = uncertainty.directions(jac, variance, scale)
     weak = uncertainty.flagged(found)
+    fitted = _fitted_parameters(problem, z, z_inner, cov, weak)
+    directions = _weak_directions(problem, found)
+    tracks = evaluator.tracks(z)
+    blocks = _blocks(problem, evaluator, tracks, settings.final, variance)
+    sigma_given = bool(np.isfinite(std).all())
+    inner_rms = _rms(inner_at_final)
+    final_rms = _rms(r)
+    notes = _notes(
+        problem, settings, evaluator, fitted, directions, r, std, sigma_given, inner_rms, final_rms
+    )
+    differences = [b.model_difference_db for b in blocks if b.model_difference_db is not None]
+    model_difference = (
+        float(np.sqrt(np.mean(np.concatenate(differences) ** 2))) if differences else None
+    )
+    return FitResult(
+        parameters=tuple(fitted),
+        covariance=cov,
+        correlation=uncertainty.correlation(cov),
+        directions=directions,
+        blocks=blocks,
+        tracks=tracks,
+        rms_db=final_rms,
+        start_rms_db=start_rms,
+        inner_rms_db=inner_rms,
+        cost=float(0.5 * np.sum((weight * r) ** 2)),
+        evaluations=evaluator.calls,
+        model_solves=evaluator.solves,
+        seconds=seconds,
+        message=str(optimum.message),
+        success=bool(optimum.success) and not evaluator.failures,
+        model=problem.model,
+        seed=int(seed),
+        settings=settings,
+        stages=tuple(stages),
+        model_difference_db=model_difference,
+        sigma_given=sigma_given,
+        notes=tuple(notes),
+    )
+
+
+def _fitted_parameters(
+    problem: Problem,
+    z: NDArray[np.float64],
+    z_inner: NDArray[np.float64],
+    cov: NDArray[np.float64],
+    weak: NDArray[np.bool_],
+) -> list[FittedParameter]:
+    """The fitted parameters at fit variables ``z``: value, standard deviation from the
+    covariance ``cov`` of ``z``, bound reached, identifiability and change from ``z_inner``."""
+    variables = problem.variables
     lower = np.array([v.encode(v.lower) for v in variables])
     upper = np.array([v.encode(v.upper) for v in variables])
     span = upper - lower
@@ -409,8 +459,16 @@ def _result(
                 ),
             )
         )
-    names = [v.name for v in variables]
-    directions = tuple(
+    return fitted
+
+
+def _weak_directions(
+    problem: Problem, found: tuple[uncertainty.Direction, ...]
+) -> tuple[WeakDirection, ...]:
+    """The directions of parameter space the data resolve worst, each with the parameters
+    that make up at least 0.1 of it, largest first."""
+    names = [v.name for v in problem.variables]
+    return tuple(
         WeakDirection(
             components=tuple(
                 (names[j], float(d.vector[j]))
@@ -424,8 +482,24 @@ def _result(
         )
         for d in found
     )
-    tracks = evaluator.tracks(z)
-    blocks = _blocks(problem, evaluator, tracks, settings.final, variance)
+
+
+def _notes(
+    problem: Problem,
+    settings: FitSettings,
+    evaluator: _Evaluator,
+    fitted: list[FittedParameter],
+    directions: tuple[WeakDirection, ...],
+    r: NDArray[np.float64],
+    std: NDArray[np.float64],
+    sigma_given: bool,
+    inner_rms: float,
+    final_rms: float,
+) -> list[str]:
+    """The result's notes, in order: the problem's own, failed evaluations, parameters at a
+    bound, directions not identifiable, the reduced chi-square (given standard deviations)
+    and what the final stage changed."""
+    variables = problem.variables
     notes = list(problem.notes)
     if evaluator.failures:
         notes.append(
@@ -441,12 +515,9 @@ def _result(
     bad = [d for d in directions if not d.identifiable]
     for d in bad:
         notes.append(f"not identifiable: {d.describe()}")
-    sigma_given = np.isfinite(std).all()
     if sigma_given:
         chi2 = float(np.sum((r / std) ** 2)) / (r.size - len(variables))
         notes.append(f"reduced chi-square with the given standard deviations: {chi2:.3g}")
-    inner_rms = _rms(inner_at_final)
-    final_rms = _rms(r)
     if settings.inner != settings.final:
         biggest = max(fitted, key=lambda p: abs(p.change_from_inner))
         limited = settings.inner.response_lines is not None and any(
@@ -461,34 +532,7 @@ def _result(
             f"{final_rms:.3f} dB; largest parameter change "
             f"{100 * biggest.change_from_inner:+.2f} % ({biggest.name})"
         )
-    differences = [b.model_difference_db for b in blocks if b.model_difference_db is not None]
-    model_difference = (
-        float(np.sqrt(np.mean(np.concatenate(differences) ** 2))) if differences else None
-    )
-    return FitResult(
-        parameters=tuple(fitted),
-        covariance=cov,
-        correlation=uncertainty.correlation(cov),
-        directions=directions,
-        blocks=blocks,
-        tracks=tracks,
-        rms_db=final_rms,
-        start_rms_db=start_rms,
-        inner_rms_db=inner_rms,
-        cost=float(0.5 * np.sum((weight * r) ** 2)),
-        evaluations=evaluator.calls,
-        model_solves=evaluator.solves,
-        seconds=seconds,
-        message=str(optimum.message),
-        success=bool(optimum.success) and not evaluator.failures,
-        model=problem.model,
-        seed=int(seed),
-        settings=settings,
-        stages=tuple(stages),
-        model_difference_db=model_difference,
-        sigma_given=bool(sigma_given),
-        notes=tuple(notes),
-    )
+    return notes
 
 
 def _blocks(
