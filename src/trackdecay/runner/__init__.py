@@ -377,11 +377,8 @@ def _run_locked(
     files = files if isinstance(files, dict) else {}
     if not force and manifest.get("run_key") == run_key and _intact(out, files):
         import_xarray()
-        try:
-            done = load_dataset(out / "results.nc")
-        except Exception:  # checksum right but unreadable: rebuild below
-            pass
-        else:
+        done = _load_results(out)
+        if done is not None:
             return RunResult(out, done, 0, len(tasks), True, tuple(Path(f) for f in files))
     record = {
         "trackdecay_version": __version__,
@@ -401,24 +398,10 @@ def _run_locked(
         samples = SampleStore(out / SAMPLES)
     results: dict[str, StudyArrays | xr.Dataset] = {}
     cache: dict[str, str] = {}
-    computed = reused = 0
+    computed = 0
     with ProgressBar(len(tasks), progress, unit="task", desc="study") as bar:
-        todo = []
-        for task in tasks:
-            path = cache_path(out, task)
-            found: StudyArrays | xr.Dataset | None
-            if task.chunk:
-                found = samples.read(task.key) if samples is not None else None
-            else:
-                found = load_cache(path, task.key, checksums.get(task.key))
-            if found is None:
-                todo.append(task)
-                continue
-            if not task.chunk:
-                cache[task.key] = checksums.get(task.key) or file_sha256(path) or ""
-            reused += 1
-            results[task.key] = found
-            bar.step(task.label)
+        todo = _read_finished(tasks, out, samples, checksums, results, cache, bar)
+        reused = len(tasks) - len(todo)
         compute = functools.partial(compute_packed, title=heading)
 
         def store(task: Task, packed: tuple[StudyArrays, bytes | None]) -> None:
@@ -466,24 +449,67 @@ def _run_locked(
 
     ds = combine(study, tasks, results, heading)
     written = _write_results(ds, out, study, progress, report)
+    run = {"layout": CACHE_LAYOUT, "run_key": run_key, "scenarios": [t.key for t in tasks]}
+    _finish_folder(out, files, written, {**record, **run}, cache)
+    return RunResult(out, ds, computed, reused, False, tuple(written), where)
+
+
+def _load_results(out: Path) -> xr.Dataset | None:
+    """The folder's ``results.nc``, ``None`` if it cannot be read (its checksum right but
+    the file unreadable: the run rebuilds it)."""
+    try:
+        return load_dataset(out / "results.nc")
+    except Exception:
+        return None
+
+
+def _read_finished(
+    tasks: Sequence[Task],
+    out: Path,
+    samples: SampleStore | None,
+    checksums: Mapping[str, str],
+    results: dict[str, StudyArrays | xr.Dataset],
+    cache: dict[str, str],
+    bar: ProgressBar,
+) -> list[Task]:
+    """The tasks still to compute; every other task's result is read from the folder into
+    ``results`` (a scenario's cache file, checked against ``checksums`` when the manifest
+    has one, or a realisation group of ``samples``), its checksum kept in ``cache``, and
+    counted as a step of ``bar``."""
+    todo = []
+    for task in tasks:
+        path = cache_path(out, task)
+        found: StudyArrays | xr.Dataset | None
+        if task.chunk:
+            found = samples.read(task.key) if samples is not None else None
+        else:
+            found = load_cache(path, task.key, checksums.get(task.key))
+        if found is None:
+            todo.append(task)
+            continue
+        if not task.chunk:
+            cache[task.key] = checksums.get(task.key) or file_sha256(path) or ""
+        results[task.key] = found
+        bar.step(task.label)
+    return todo
+
+
+def _finish_folder(
+    out: Path,
+    previous: Mapping[str, str],
+    written: Sequence[Path],
+    record: Mapping[str, Any],
+    cache: Mapping[str, str],
+) -> None:
+    """Remove the ``previous`` run's outputs that this run did not write, then write the
+    manifest (``record``, the checksums of the files ``written`` and of the ``cache``):
+    last, so that a folder whose manifest lists a file holds that file as written."""
     new_files = {str(f): file_sha256(out / f) or "" for f in written}
-    for old in files:  # outputs of the previous run that this one does not make
+    for old in previous:  # outputs of the previous run that this one does not make
         if old not in new_files and ".." not in Path(old).parts:
             (out / old).unlink(missing_ok=True)
     with atomic_open(out / MANIFEST) as handle:
-        json.dump(
-            {
-                **record,
-                "layout": CACHE_LAYOUT,
-                "run_key": run_key,
-                "scenarios": [t.key for t in tasks],
-                "files": new_files,
-                "cache": cache,
-            },
-            handle,
-            indent=1,
-        )
-    return RunResult(out, ds, computed, reused, False, tuple(written), where)
+        json.dump({**record, "files": new_files, "cache": cache}, handle, indent=1)
 
 
 def _time_notice(
