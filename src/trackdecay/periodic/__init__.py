@@ -130,6 +130,8 @@ Modules (one concept each; every name is imported here)
 
 from __future__ import annotations
 
+# ``name as name``: not in __all__, importable from here as before periodic became a
+# package (the private ones serve benchmarks/periodic_profile.py)
 from trackdecay import transfer as transfer
 from trackdecay.periodic.cell import Cell, build_cell
 from trackdecay.periodic.cell import _wave_cell as _wave_cell

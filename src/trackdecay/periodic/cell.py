@@ -4,7 +4,7 @@ ingredients; basis 1 of :mod:`trackdecay.periodic`).
 Inside a cell the field is an incoming free-rail solution (right-going amplitudes ``a`` at
 the cell's left end, left-going ``d`` at its right end) plus the waves the attachments
 radiate, as in the truncated solver (model.md §5) over one cell only:
-``[a(P); b(0)] = S [a(0); d(P)]``.
+``[a(P); b(0)] = S [a(0); b(P)]`` with ``b(P) = d``.
 """
 
 from __future__ import annotations
