@@ -22,7 +22,6 @@ positive parameters).
 from __future__ import annotations
 
 import math
-import sys
 import time
 from collections.abc import Callable, Collection, Mapping, Sequence
 from typing import Any
@@ -44,6 +43,7 @@ from trackdecay.calibration.result import (
 )
 from trackdecay.calibration.settings import FitSettings
 from trackdecay.model import Track
+from trackdecay.progress import ProgressBar
 
 #: A parameter within this fraction of its (log) bound range of a bound is "at the bound".
 BOUND_TOLERANCE = 1e-3
@@ -176,32 +176,25 @@ class _Evaluator:
 
 
 class _Progress:
-    """A tqdm bar on stderr (only on a terminal), a callback, or nothing."""
+    """The fit's progress: a bar on stderr (:class:`~trackdecay.progress.ProgressBar`, only
+    on a terminal), ``callback(stage, evaluations, cost)``, or nothing."""
 
     def __init__(self, progress: bool | ProgressCallback) -> None:
         self.stage = "start"
-        self.bar: Any = None
         self.callback = progress if callable(progress) else None
-        if progress is True:
-            from tqdm import tqdm
-
-            self.bar = tqdm(file=sys.stderr, unit="eval", leave=False, disable=None, desc="fit")
+        self.bar = ProgressBar(None, progress is True, unit="eval", desc="fit")
 
     def set_stage(self, stage: str) -> None:
         self.stage = stage
-        if self.bar is not None:
-            self.bar.set_description(f"fit: {stage}")
+        self.bar.describe(f"fit: {stage}")
 
     def __call__(self, calls: int, cost: float) -> None:
-        if self.bar is not None:
-            self.bar.update(1)
-            self.bar.set_postfix_str(f"cost {cost:.4g}", refresh=False)
+        self.bar.count(f"cost {cost:.4g}")
         if self.callback is not None:
             self.callback(self.stage, calls, cost)
 
     def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
+        self.bar.close()
 
 
 # ------------------------------------------------------------------------------ the search

@@ -13,7 +13,6 @@ budget's design scaled up.
 from __future__ import annotations
 
 import math
-import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -51,6 +50,7 @@ from trackdecay.model import Damper, DamperStage, Track
 from trackdecay.noise.components import TreatmentWeights
 from trackdecay.noise.settings import PassBySettings
 from trackdecay.presets import RAIL_DAMPER
+from trackdecay.progress import ProgressBar
 from trackdecay.response import Position, resolve_position
 
 #: Relative change of each design quantity in the sensitivity table.
@@ -345,20 +345,19 @@ def _generic_start(space: DesignSpace, bands: Bands) -> Damper:
     return Damper((stages[0],), "", tuple((s,) for s in stages[1:]))
 
 
-def _progress(progress: bool | ProgressCallback, total: int) -> tuple[ProgressCallback | None, Any]:
+def _progress(
+    progress: bool | ProgressCallback, total: int
+) -> tuple[ProgressCallback | None, ProgressBar | None]:
+    """The design's ``report(label, evaluations, best)`` and its bar (one step per budget)."""
     if callable(progress):
         return progress, None
     if not progress:
         return None, None
-    from tqdm import tqdm
-
-    bar = tqdm(
-        total=total, file=sys.stderr, unit="budget", leave=False, desc="design", disable=None
-    )
+    bar = ProgressBar(total, True, unit="budget", desc="design")
 
     def report(label: str, evaluations: int, best: float) -> None:
-        bar.set_description(f"design {label}")
-        bar.set_postfix_str(f"{evaluations} evaluations, score {best:.3f}")
+        bar.describe(f"design {label}")
+        bar.status(f"{evaluations} evaluations, score {best:.3f}")
 
     return report, bar
 
@@ -561,7 +560,7 @@ def _design_each_budget(
             previous = designs[-1].evaluated if designs else None
             designs.append(engine.design(float(budget), reference, previous, report, sensitivity))
             if bar is not None:
-                bar.update(1)
+                bar.count()
     finally:
         if bar is not None:
             bar.close()
