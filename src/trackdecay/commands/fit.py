@@ -85,7 +85,7 @@ def register(parser: argparse.ArgumentParser) -> None:
         type=position_arg,
         default=None,
         help="force (response point) position: midspan (default), above_sleeper or a "
-        "distance from a support in m",
+        'distance from a support (in m, or with a unit: "136 mm")',
     )
     data.add_argument(
         "--include-unsuitable",

@@ -48,7 +48,7 @@ def register(parser: argparse.ArgumentParser) -> None:
         type=position_arg,
         default="midspan",
         help="force and response position: midspan, above_sleeper, or a "
-        "distance from a support in m (default: midspan)",
+        'distance from a support (in m, or with a unit: "136 mm"; default: midspan)',
     )
     add_frequency_options(parser)
     parser.add_argument(

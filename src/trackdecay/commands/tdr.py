@@ -49,7 +49,8 @@ def add_position_option(parser: argparse.ArgumentParser, many: bool = True) -> N
         nargs="+" if many else None,
         type=position_arg,
         default=list(NAMED_POSITIONS) if many else "midspan",
-        help="force position(s): midspan, above_sleeper or a distance from a support in m"
+        help="force position(s): midspan, above_sleeper or a distance from a support (in m, "
+        'or with a unit: "136 mm")'
         + (" (default: midspan and above_sleeper)" if many else " (default: midspan)"),
     )
 

@@ -69,8 +69,8 @@ def register(parser: argparse.ArgumentParser) -> None:
         "--position",
         type=position_arg,
         default="midspan",
-        help="force position: midspan, above_sleeper or a distance from a support in m "
-        "(default: midspan)",
+        help="force position: midspan, above_sleeper or a distance from a support "
+        '(in m, or with a unit: "136 mm"; default: midspan)',
     )
     g.add_argument(
         "--half-length",
