@@ -61,6 +61,7 @@ SECTIONS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
             "trackdecay.model",
             "trackdecay.presets",
             "trackdecay.units",
+            "trackdecay.positions",
             "trackdecay.response",
             "trackdecay.decay_result",
             "trackdecay.propagation",
