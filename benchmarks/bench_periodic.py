@@ -61,7 +61,24 @@ ALONE = ("tdr alone",)  # cases timed in workers that run nothing else
 CANDIDATE_N = (61, 121, 181, 241, 301)
 
 WORKER = r"""
-import json, resource, sys, time
+import importlib.util, json, pathlib, resource, sys, time
+
+def has_bytecode(source):
+    # a .pyc that Python will use for this source: same magic, mtime and size
+    pyc = pathlib.Path(importlib.util.cache_from_source(str(source)))
+    if not pyc.exists():
+        return False
+    head, stat = pyc.read_bytes()[:16], source.stat()
+    return (
+        head[:4] == importlib.util.MAGIC_NUMBER
+        and int.from_bytes(head[8:12], "little") == int(stat.st_mtime) & 0xFFFFFFFF
+        and int.from_bytes(head[12:16], "little") == stat.st_size & 0xFFFFFFFF
+    )
+
+# before the import: whether the package's modules will be compiled at this start
+package = pathlib.Path(importlib.util.find_spec("trackdecay").origin).parent
+sources = sorted(package.rglob("*.py"))
+bytecode = [sum(map(has_bytecode, sources)), len(sources)]
 import numpy as np
 import trackdecay as td
 
@@ -105,7 +122,7 @@ for name, func in cases.items():
     reset()
     values[name] = func()  # warm-up, and the result compared between trees
 np.savez(out, **{k.replace(" ", "_"): v for k, v in values.items()})
-print(json.dumps({"module": td.__file__}), flush=True)
+print(json.dumps({"module": td.__file__, "bytecode": bytecode}), flush=True)
 for line in sys.stdin:
     name = line.strip()
     reset()
@@ -133,7 +150,10 @@ class Worker:
             env=env,
         )
         assert self.proc.stdout is not None
-        module = json.loads(self.proc.stdout.readline())["module"]
+        hello = json.loads(self.proc.stdout.readline())
+        module = hello["module"]
+        #: modules of the package with a valid .pyc when the worker started, and all of them
+        self.bytecode: tuple[int, int] = tuple(hello["bytecode"])
         expected = (src if src is not None else ROOT / "src") / "trackdecay"
         if Path(module).resolve().parent != expected.resolve():
             raise RuntimeError(f"worker imported {module}, expected {expected}")
@@ -198,21 +218,92 @@ def truncated_rows() -> list[tuple[str, str, str]]:
     return rows
 
 
+def block_rows(calls: int) -> list[tuple[str, str, str]]:
+    """The TDR's periodic path (solve, point response, partition sums; paper settings, mid-span)
+    solved in blocks of frequencies (this tree, this process): CPU time and minor page faults
+    per call, and the largest difference from one block (target 0)."""
+    import resource
+
+    import trackdecay as td
+    from trackdecay import decay_result, periodic
+    from trackdecay.bands import third_octave_bands
+    from trackdecay.response import reduced_position, resolve_position
+
+    track = td.reference_track(dampers=True)
+    bands = third_octave_bands(100, 2000)
+    frequency = decay_result._band_frequencies(bands.lower.tobytes(), bands.upper.tobytes(), 64)
+    omega = 2 * np.pi * frequency
+    positions, stiffness = track.cell_attachments(omega)
+    step = track.sleeper_bay * decay_result.PARTITION_STEP_BAYS
+    xi = reduced_position(track, resolve_position(track, "midspan")[0])
+    n_periods = decay_result.PARTITION_EXTENT_BAYS
+
+    def run(block: int) -> tuple[np.ndarray, np.ndarray]:
+        solution = periodic.solve_floquet(
+            track.rail.properties, omega, positions, stiffness, track.period, block=block
+        )
+        return periodic.partition_power(solution, xi, step, 32, n_periods, block=block)
+
+    sizes = (frequency.size, 300, 128, 64)
+    reference = run(frequency.size)
+    cpu: dict[int, list[float]] = {b: [] for b in sizes}
+    faults: dict[int, list[float]] = {b: [] for b in sizes}
+    for _ in range(calls):  # the block sizes in turn: all see the same load
+        for block in sizes:
+            start_faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+            start = time.thread_time()
+            got = run(block)
+            cpu[block].append(time.thread_time() - start)
+            faults[block].append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - start_faults)
+    rows = []
+    for block in sizes:
+        difference = max(float(np.max(np.abs(g - r))) for g, r in zip(got, reference, strict=True))
+        rows.append(
+            (
+                f"block {block} ({-(-frequency.size // block)} blocks)",
+                f"{statistics.median(cpu[block]) * 1e3:.2f} ms cpu, "
+                f"{statistics.median(faults[block]):.0f} faults",
+                f"max diff {difference:.1e} (target 0)",
+            )
+        )
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--baseline", help="git revision to compare with (e.g. main)")
     parser.add_argument("--calls", type=int, default=41, help="paired calls per case (41)")
     parser.add_argument("--truncated", action="store_true", help="add the truncated rows")
+    parser.add_argument(
+        "--blocks", action="store_true", help="add the rows of the TDR solved in blocks"
+    )
+    parser.add_argument(
+        "--compile",
+        action="store_true",
+        help="compile both trees' bytecode first (as an installed package has it)",
+    )
     args = parser.parse_args()
 
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
+        src = export_revision(args.baseline, folder) if args.baseline else None
+        if args.compile:
+            for tree in [ROOT / "src", *([src] if src is not None else [])]:
+                subprocess.run(
+                    [sys.executable, "-m", "compileall", "-q", str(tree / "trackdecay")],
+                    check=True,
+                    env={k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"},
+                )
         workers = {"after": Worker(None, folder / "after.npz")}
         alone = {"after": Worker(None, folder / "after_alone.npz", alone=True)}
-        if args.baseline:
-            src = export_revision(args.baseline, folder)
+        if src is not None:
             workers["before"] = Worker(src, folder / "b.npz")
             alone["before"] = Worker(src, folder / "b_alone.npz", alone=True)
+        bytecode = ", ".join(
+            f"{label}{' (tdr alone)' if group is alone else ''} {w.bytecode[0]}/{w.bytecode[1]}"
+            for group in (workers, alone)
+            for label, w in group.items()
+        )
         kinds = ("wall", "cpu", "faults")
         times = {kind: {k: {c: [] for c in CASES} for k in workers} for kind in kinds}
         ratios: dict[str, dict[str, list[float]]] = {
@@ -246,6 +337,7 @@ def main() -> None:
         "Periodic solver, paper track with dampers, one core (OMP/OPENBLAS_NUM_THREADS=1), "
         f"medians of {args.calls} paired calls; wall clock and CPU time of the calling thread"
     )
+    print(f"modules with bytecode when each worker started: {bytecode}")
     head = f"{'case':<12}{'time':<6}{'after':>11}{'target':>10}"
     if before is not None:
         head += f"{'before':>11}{'speed-up':>10}{'max rel. diff':>15}"
@@ -268,6 +360,11 @@ def main() -> None:
             elif before is not None:
                 line += f"{'':>15}{statistics.median(times['faults']['before'][name]):>13.0f}"
             print(line)
+    if args.blocks:
+        print()
+        print(f"TDR path in blocks of frequencies, in this process, {args.calls} calls")
+        for name, value, target in block_rows(args.calls):
+            print(f"{name:<24}{value:>28}  {target}")
     if args.truncated:
         print()
         for name, value, target in truncated_rows():

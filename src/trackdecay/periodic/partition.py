@@ -8,16 +8,72 @@ steps the free-wave amplitudes by ``exp(-gamma step)``, nothing growing.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
 from trackdecay import transfer
+from trackdecay.decay import floquet_partition_power
 from trackdecay.periodic.exponentials import _decays, _distance_keys
-from trackdecay.periodic.point_force import PointResponse
+from trackdecay.periodic.point_force import PointResponse, point_response
+from trackdecay.periodic.solution import (
+    FREQUENCY_BLOCK,
+    FloquetSolution,
+    frequency_blocks,
+    solution_block,
+)
 from trackdecay.periodic.tables import _source_positions, _WaveTables
 
 ComplexArray = NDArray[np.complex128]
 FloatArray = NDArray[np.float64]
+
+
+def partition_power(
+    solution: FloquetSolution,
+    force_position: float,
+    step: float,
+    count: int,
+    n_periods: int,
+    block: int = FREQUENCY_BLOCK,
+) -> tuple[FloatArray, FloatArray]:
+    """``sum_i |w(x_i)|^2`` over a partition of ``n_periods`` whole periods ahead of a unit
+    force, and ``|w(x_F)|^2``: what the track decay rate needs (model.md §7).
+
+    Block by block of ``block`` frequencies: the point response
+    (:func:`~trackdecay.periodic.point_response`), the amplitudes on one period
+    (:func:`partition_amplitudes`, about ``32 count`` bytes per frequency) and their closed-form
+    sum (:func:`trackdecay.decay.floquet_partition_power`) are all per frequency, so the
+    block changes no result and bounds the work arrays (:data:`FREQUENCY_BLOCK`).
+
+    Parameters
+    ----------
+    force_position : float
+        On the axis of the solution's positions [m]; reduced modulo the period.
+    step : float
+        Partition step [m], > 0, with ``count * step = P``.
+    count : int
+        Points per period.
+    n_periods : int
+        Periods ``N`` the partition spans (``count * N`` points).
+    block : int
+        Frequencies at a time, >= 1.
+
+    Returns
+    -------
+    total : ndarray of float, shape (n_freq,) [m^2/N^2]
+    force_power : ndarray of float, shape (n_freq,) [m^2/N^2]
+    """
+    n = solution.omega.size
+    total = np.empty(n, dtype=np.float64)
+    force_power = np.empty(n, dtype=np.float64)
+    for rows in frequency_blocks(n, block):
+        response = point_response(solution_block(solution, rows), force_position)
+        amplitudes = partition_amplitudes(response, step, count)
+        multipliers = response.multipliers[:, :2]
+        total[rows] = floquet_partition_power(amplitudes, multipliers, n_periods)
+        force_power[rows] = np.abs(response.receptance) ** 2
+    return total, force_power
 
 
 def partition_amplitudes(response: PointResponse, step: float, count: int) -> ComplexArray:
@@ -124,28 +180,44 @@ def _grid_values(
         dist = [t[i] - src[c] for c, i in enter_r] + [src[c] - t[i] for c, i in enter_l]
         dist_array = np.maximum(np.asarray(dist, dtype=np.float64), 0.0)
         decay = _decays(tables.gamma, dist_array, tables.decays, held)
-        inject_r: dict[int, ComplexArray] = {}
-        for k, (c, i) in enumerate(enter_r):
-            inject_r[i] = inject_r.get(i, 0) + decay[k][:, None, :] * coef[c]
-        inject_l: dict[int, ComplexArray] = {}
-        for k, (c, i) in enumerate(enter_l):
-            inject_l[i] = inject_l.get(i, 0) + decay[len(enter_r) + k][:, None, :] * coef[c]
-        for inject in (inject_r, inject_l):
-            for i in inject:
-                inject[i] = inject[i] * weight  # (2 modes, 2 waves, n) times (2 waves, n)
+        # the sources entering at each point, right-going ones first; their amplitudes are
+        # formed where they enter (one work array at a time rather than one per point held
+        # through the run: ~57 KiB each for 900 frequencies)
+        entering: dict[int, list[int]] = {}
+        for k, (_, i) in enumerate(enter_r):
+            entering.setdefault(i, []).append(k)
+        leaving: dict[int, list[int]] = {}
+        for k, (_, i) in enumerate(enter_l):
+            leaving.setdefault(i, []).append(len(enter_r) + k)
+        terms = ([int(c) for c, _ in enter_r] + [int(c) for c, _ in enter_l], decay, coef, weight)
         amp = np.zeros((2, 2, n_w), dtype=np.complex128)
         for i in range(t.size):
             if i:
                 amp *= q
-            if i in inject_r:
-                amp += inject_r[i]
+            if i in entering:
+                amp += _injected(entering[i], *terms)
             np.add(amp[0], amp[1], out=points[row + i])
         amp = np.zeros((2, 2, n_w), dtype=np.complex128)
         for i in range(t.size - 1, -1, -1):
             if i < t.size - 1:
                 amp *= q
-            if i in inject_l:
-                amp += inject_l[i]
+            if i in leaving:
+                amp += _injected(leaving[i], *terms)
             points[row + i] += amp[0]
             points[row + i] += amp[1]
         row += t.size
+
+
+def _injected(
+    rows: list[int],
+    sources: list[int],
+    decay: ComplexArray,
+    coef: ComplexArray,
+    weight: ComplexArray,
+) -> ComplexArray:
+    """Amplitudes (2 modes, 2 waves, n_w) that the entering sources ``sources[k]``, ``k`` in
+    ``rows``, add at a point: ``sum_k exp(-gamma_m d_k) coef[sources[k]]`` times ``weight``."""
+    total: Any = 0
+    for k in rows:
+        total = total + decay[k][:, None, :] * coef[sources[k]]
+    return np.asarray(total * weight)  # (2 modes, 2 waves, n) times (2 waves, n)
