@@ -21,7 +21,15 @@ rail damper mid-bay):
 * ``tdr alone``: ``tdr`` again, in a second pair of workers that run nothing else (as a
   study of TDRs does): there the memory a call allocates is mostly fresh from the system
   (the allocator returns freed memory between calls), and its first-touch page faults
-  count; the other cases' workers, warmed up by ``field``, hide them.
+  count; the other cases' workers, warmed up by ``field``, hide them. How many depends on
+  the C allocator's state, not on the code alone: glibc maps an allocation above its mmap
+  threshold (128 KiB, raised to the largest mapped block freed so far) fresh from the system,
+  and returns the top of the heap once more than twice that is free. So the same code
+  faults about 500 times per call or not at all depending on what the process did before,
+  e.g. whether it compiled the package's source at start (no bytecode, as with
+  ``PYTHONDONTWRITEBYTECODE=1`` and an editable tree) or read bytecode (an installed
+  package): the table says how many modules of each worker had bytecode, and
+  ``--compile`` writes it for both trees first.
 
 Before every timed call the worker empties the solvers' caches (of either tree), so that
 ``sweep`` and ``tdr`` each time a full solve.
@@ -35,6 +43,11 @@ timed by the wall clock and by the CPU time of its thread (which a loaded machin
 less); the table gives the medians of ``--calls`` calls and of the paired ratios, and the
 largest relative difference of the two trees' results (target 1e-10), and the median
 minor page faults per call (after; before on the ``cpu`` line).
+
+``--blocks`` adds the TDR's periodic path solved in blocks of frequencies (this tree, in this
+process): blocks small enough that every work array stays below 128 KiB would make it fault
+free whatever the allocator's state, but the path costs about as many numpy calls per block
+as for the whole grid, so their time is the price.
 
 ``--truncated`` adds the comparison with the truncated solver (its time at N = 121 and its
 error against the periodic receptance for N = 61 ... 301).

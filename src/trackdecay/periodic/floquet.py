@@ -245,11 +245,7 @@ def _wave_eig(rail: RailProperties, cell: _WaveCell) -> tuple[ComplexArray, Comp
     lam = np.concatenate([lam_r, 1 / lam_r])  # (4, n)
     vec, doubtful = _wave_vectors(s, lam_r, cell.radiation)  # (4, 4 waves, n), (2 pairs, n)
     # unit columns, the four waves at once
-    # (4 waves, n): the four components in turn (as np.sum over axis 0 adds them), so that no
-    # work array is of vec's size
-    size2 = _abs2(vec[0])
-    for component in vec[1:]:
-        size2 += _abs2(component)
+    size2 = np.sum(_abs2(vec), axis=0)  # (4 waves, n)
     vec *= 1 / np.sqrt(np.where(size2 > 0, size2, 1.0))
 
     # a mode that radiates nothing (C_m = 0: beta1 at the cut-off of a lossless rail) keeps

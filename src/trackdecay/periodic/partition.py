@@ -8,8 +8,6 @@ steps the free-wave amplitudes by ``exp(-gamma step)``, nothing growing.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numpy.typing import NDArray
 
@@ -67,8 +65,10 @@ def partition_power(
     n = solution.omega.size
     total = np.empty(n, dtype=np.float64)
     force_power = np.empty(n, dtype=np.float64)
-    for rows in frequency_blocks(n, block):
-        response = point_response(solution_block(solution, rows), force_position)
+    blocks = frequency_blocks(n, block)
+    for rows in blocks:
+        part = solution if len(blocks) == 1 else solution_block(solution, rows)
+        response = point_response(part, force_position)
         amplitudes = partition_amplitudes(response, step, count)
         multipliers = response.multipliers[:, :2]
         total[rows] = floquet_partition_power(amplitudes, multipliers, n_periods)
@@ -180,44 +180,28 @@ def _grid_values(
         dist = [t[i] - src[c] for c, i in enter_r] + [src[c] - t[i] for c, i in enter_l]
         dist_array = np.maximum(np.asarray(dist, dtype=np.float64), 0.0)
         decay = _decays(tables.gamma, dist_array, tables.decays, held)
-        # the sources entering at each point, right-going ones first; their amplitudes are
-        # formed where they enter (one work array at a time rather than one per point held
-        # through the run: ~57 KiB each for 900 frequencies)
-        entering: dict[int, list[int]] = {}
-        for k, (_, i) in enumerate(enter_r):
-            entering.setdefault(i, []).append(k)
-        leaving: dict[int, list[int]] = {}
-        for k, (_, i) in enumerate(enter_l):
-            leaving.setdefault(i, []).append(len(enter_r) + k)
-        terms = ([int(c) for c, _ in enter_r] + [int(c) for c, _ in enter_l], decay, coef, weight)
+        inject_r: dict[int, ComplexArray] = {}
+        for k, (c, i) in enumerate(enter_r):
+            inject_r[i] = inject_r.get(i, 0) + decay[k][:, None, :] * coef[c]
+        inject_l: dict[int, ComplexArray] = {}
+        for k, (c, i) in enumerate(enter_l):
+            inject_l[i] = inject_l.get(i, 0) + decay[len(enter_r) + k][:, None, :] * coef[c]
+        for inject in (inject_r, inject_l):
+            for i in inject:
+                inject[i] = inject[i] * weight  # (2 modes, 2 waves, n) times (2 waves, n)
         amp = np.zeros((2, 2, n_w), dtype=np.complex128)
         for i in range(t.size):
             if i:
                 amp *= q
-            if i in entering:
-                amp += _injected(entering[i], *terms)
+            if i in inject_r:
+                amp += inject_r[i]
             np.add(amp[0], amp[1], out=points[row + i])
         amp = np.zeros((2, 2, n_w), dtype=np.complex128)
         for i in range(t.size - 1, -1, -1):
             if i < t.size - 1:
                 amp *= q
-            if i in leaving:
-                amp += _injected(leaving[i], *terms)
+            if i in inject_l:
+                amp += inject_l[i]
             points[row + i] += amp[0]
             points[row + i] += amp[1]
         row += t.size
-
-
-def _injected(
-    rows: list[int],
-    sources: list[int],
-    decay: ComplexArray,
-    coef: ComplexArray,
-    weight: ComplexArray,
-) -> ComplexArray:
-    """Amplitudes (2 modes, 2 waves, n_w) that the entering sources ``sources[k]``, ``k`` in
-    ``rows``, add at a point: ``sum_k exp(-gamma_m d_k) coef[sources[k]]`` times ``weight``."""
-    total: Any = 0
-    for k in rows:
-        total = total + decay[k][:, None, :] * coef[sources[k]]
-    return np.asarray(total * weight)  # (2 modes, 2 waves, n) times (2 waves, n)

@@ -166,8 +166,7 @@ def point_response(solution: FloquetSolution, force_position: float) -> PointRes
         else:
             a, b = _wave_amplitudes(wave, solution.period, solution.positions, xi)
         rows_w = wave.rows if wave.rows.size < n else slice(None)  # a slice copies faster
-        # sum over the modes of a + b, mode after mode (as np.sum adds them): (4 waves, n)
-        at[rows_w] = (np.add(a[0], b[0]) + np.add(a[1], b[1])).T
+        at[rows_w] = np.sum(a + b, axis=0).T
         norms[rows_w] = _wave_norms(wave.radiation, a, b).T
     if solution.state_rows.size:
         states = transfer.state_wave_states(solution.state, solution.positions, np.array([xi]))
