@@ -44,10 +44,11 @@ less); the table gives the medians of ``--calls`` calls and of the paired ratios
 largest relative difference of the two trees' results (target 1e-10), and the median
 minor page faults per call (after; before on the ``cpu`` line).
 
-``--blocks`` adds the TDR's periodic path solved in blocks of frequencies (this tree, in this
-process): blocks small enough that every work array stays below 128 KiB would make it fault
-free whatever the allocator's state, but the path costs about as many numpy calls per block
-as for the whole grid, so their time is the price.
+``--blocks`` adds the TDR's periodic path done block by block of frequencies with the layer-1
+functions (this tree, in this process; every step is per frequency, so the numbers do not
+change): blocks small enough that every work array stays below 128 KiB make it fault free
+whatever the allocator's state, but the path costs about as many numpy calls per block as
+for the whole grid (about a thousand), so each block adds about the time of a whole call.
 
 ``--truncated`` adds the comparison with the truncated solver (its time at N = 121 and its
 error against the periodic receptance for N = 61 ... 301).
@@ -232,13 +233,14 @@ def truncated_rows() -> list[tuple[str, str, str]]:
 
 
 def block_rows(calls: int) -> list[tuple[str, str, str]]:
-    """The TDR's periodic path (solve, point response, partition sums; paper settings, mid-span)
-    solved in blocks of frequencies (this tree, this process): CPU time and minor page faults
-    per call, and the largest difference from one block (target 0)."""
+    """The TDR's periodic path (paper settings, mid-span: solve, point response, partition
+    amplitudes and their closed-form sum, as ``decay_result.decay_rate_values`` does) done
+    block by block of frequencies with the layer-1 functions, in this process: CPU time and
+    minor page faults per call, and the largest difference from one block (target 0)."""
     import resource
 
     import trackdecay as td
-    from trackdecay import decay_result, periodic
+    from trackdecay import decay, decay_result, periodic
     from trackdecay.bands import third_octave_bands
     from trackdecay.response import reduced_position, resolve_position
 
@@ -251,16 +253,24 @@ def block_rows(calls: int) -> list[tuple[str, str, str]]:
     xi = reduced_position(track, resolve_position(track, "midspan")[0])
     n_periods = decay_result.PARTITION_EXTENT_BAYS
 
-    def run(block: int) -> tuple[np.ndarray, np.ndarray]:
-        solution = periodic.solve_floquet(
-            track.rail.properties, omega, positions, stiffness, track.period, block=block
-        )
-        return periodic.partition_power(solution, xi, step, 32, n_periods, block=block)
+    def run(block: int) -> np.ndarray:
+        total = np.empty(frequency.size)
+        for lo in range(0, frequency.size, block):
+            rows = slice(lo, min(lo + block, frequency.size))
+            solution = periodic.solve_floquet(
+                track.rail.properties, omega[rows], positions, stiffness[rows], track.period
+            )
+            response = periodic.point_response(solution, xi)
+            amplitudes = periodic.partition_amplitudes(response, step, 32)
+            lam = solution.multipliers[:, :2]
+            total[rows] = decay.floquet_partition_power(amplitudes, lam, n_periods)
+        return total
 
     sizes = (frequency.size, 300, 128, 64)
     reference = run(frequency.size)
     cpu: dict[int, list[float]] = {b: [] for b in sizes}
     faults: dict[int, list[float]] = {b: [] for b in sizes}
+    difference = dict.fromkeys(sizes, 0.0)
     for _ in range(calls):  # the block sizes in turn: all see the same load
         for block in sizes:
             start_faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
@@ -268,18 +278,17 @@ def block_rows(calls: int) -> list[tuple[str, str, str]]:
             got = run(block)
             cpu[block].append(time.thread_time() - start)
             faults[block].append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - start_faults)
-    rows = []
-    for block in sizes:
-        difference = max(float(np.max(np.abs(g - r))) for g, r in zip(got, reference, strict=True))
-        rows.append(
-            (
-                f"block {block} ({-(-frequency.size // block)} blocks)",
-                f"{statistics.median(cpu[block]) * 1e3:.2f} ms cpu, "
-                f"{statistics.median(faults[block]):.0f} faults",
-                f"max diff {difference:.1e} (target 0)",
-            )
+            relative = float(np.max(np.abs(got - reference) / np.abs(reference)))
+            difference[block] = max(difference[block], relative)
+    return [
+        (
+            f"block {block} ({-(-frequency.size // block)} blocks)",
+            f"{statistics.median(cpu[block]) * 1e3:.2f} ms cpu, "
+            f"{statistics.median(faults[block]):.0f} faults",
+            f"max rel. diff {difference[block]:.1e} (target 0)",
         )
-    return rows
+        for block in sizes
+    ]
 
 
 def main() -> None:

@@ -34,7 +34,6 @@ from trackdecay.response import (
     SolverInfo,
     TruncationWarning,
     displacement,
-    reduced_position,
     resolve_method,
     resolve_position,
     solve_track,
@@ -211,10 +210,13 @@ def decay_rate_values(
     )
     per = _floquet_path(track, method, partition_step_bays)
     if per is not None and n_points % per == 0:
-        floquet = solve_track(track, frequency).floquet
-        total, first = periodic.partition_power(
-            floquet, reduced_position(track, x0), step, per, n_points // per
+        solved = solve_track(track, frequency)
+        response = solved.point_response(position)
+        amplitudes = periodic.partition_amplitudes(response, step, per)
+        total = decay.floquet_partition_power(
+            amplitudes, response.multipliers[:, :2], n_points // per
         )
+        first = np.abs(response.receptance) ** 2
         values = decay.decay_rate_from_power(frequency, total, first, step, lower, upper, weights)
         return values, SolverInfo("periodic"), n_points
     x = decay.partition(x0, step, n_points)

@@ -517,29 +517,6 @@ class StateWaves:
     attachment there), shape (n_freq, n_seg, 4, 4 waves)."""
 
 
-def state_waves_rows(waves: StateWaves, rows: slice) -> StateWaves:
-    """The waves at a block of consecutive frequencies ``rows`` (views, no copy)."""
-    sc = waves.scaled
-    scaled = ScaledRail(
-        sc.length, sc.phi[rows], sc.r[rows], sc.q[rows], sc.x_sq[rows], sc.y_sq[rows], sc.scale
-    )
-    return StateWaves(scaled, waves.multipliers[rows], waves.starts[rows])
-
-
-def join_state_waves(parts: list[StateWaves]) -> StateWaves:
-    """One :class:`StateWaves` of consecutive blocks of frequencies of one cell."""
-    sc = parts[0].scaled
-
-    def joined(name: str) -> ComplexArray:
-        return np.concatenate([getattr(part.scaled, name) for part in parts])
-
-    scaled = ScaledRail(
-        sc.length, joined("phi"), joined("r"), joined("q"), joined("x_sq"), joined("y_sq"), sc.scale
-    )
-    multipliers = np.concatenate([part.multipliers for part in parts])
-    return StateWaves(scaled, multipliers, np.concatenate([part.starts for part in parts]))
-
-
 def state_floquet(
     rail: RailProperties,
     omega: FloatArray,

@@ -145,7 +145,7 @@ from trackdecay.periodic.floquet import FloquetWaves, floquet_states, floquet_wa
 from trackdecay.periodic.floquet import IntArray as IntArray
 from trackdecay.periodic.floquet import _wave_eig as _wave_eig
 from trackdecay.periodic.free_waves import free_wave_basis, wave_exponents, wave_states
-from trackdecay.periodic.partition import partition_amplitudes, partition_power
+from trackdecay.periodic.partition import partition_amplitudes
 from trackdecay.periodic.point_force import (
     TRANSPORT_LIMIT,
     PointResponse,
@@ -154,12 +154,9 @@ from trackdecay.periodic.point_force import (
     solve_point_force,
 )
 from trackdecay.periodic.solution import (
-    FREQUENCY_BLOCK,
     STATE_BASIS_LIMIT,
     FloquetSolution,
-    frequency_blocks,
     reduce_position,
-    solution_block,
     solve_floquet,
     state_basis_size,
     unit_waves,
@@ -177,7 +174,6 @@ from trackdecay.transfer import (
 )
 
 __all__ = [
-    "FREQUENCY_BLOCK",
     "STATE_BASIS_LIMIT",
     "TRANSPORT_LIMIT",
     "Cell",
@@ -191,16 +187,13 @@ __all__ = [
     "floquet_states",
     "floquet_waves",
     "free_wave_basis",
-    "frequency_blocks",
     "partition_amplitudes",
-    "partition_power",
     "point_response",
     "power_flow",
     "receptance",
     "reciprocity_form",
     "reduce_position",
     "segment_transfer",
-    "solution_block",
     "solve",
     "solve_floquet",
     "solve_point_force",

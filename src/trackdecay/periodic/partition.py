@@ -12,68 +12,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from trackdecay import transfer
-from trackdecay.decay import floquet_partition_power
 from trackdecay.periodic.exponentials import _decays, _distance_keys
-from trackdecay.periodic.point_force import PointResponse, point_response
-from trackdecay.periodic.solution import (
-    FREQUENCY_BLOCK,
-    FloquetSolution,
-    frequency_blocks,
-    solution_block,
-)
+from trackdecay.periodic.point_force import PointResponse
 from trackdecay.periodic.tables import _source_positions, _WaveTables
 
 ComplexArray = NDArray[np.complex128]
 FloatArray = NDArray[np.float64]
-
-
-def partition_power(
-    solution: FloquetSolution,
-    force_position: float,
-    step: float,
-    count: int,
-    n_periods: int,
-    block: int = FREQUENCY_BLOCK,
-) -> tuple[FloatArray, FloatArray]:
-    """``sum_i |w(x_i)|^2`` over a partition of ``n_periods`` whole periods ahead of a unit
-    force, and ``|w(x_F)|^2``: what the track decay rate needs (model.md §7).
-
-    Block by block of ``block`` frequencies: the point response
-    (:func:`~trackdecay.periodic.point_response`), the amplitudes on one period
-    (:func:`partition_amplitudes`, about ``32 count`` bytes per frequency) and their closed-form
-    sum (:func:`trackdecay.decay.floquet_partition_power`) are all per frequency, so the
-    block changes no result and bounds the work arrays (:data:`FREQUENCY_BLOCK`).
-
-    Parameters
-    ----------
-    force_position : float
-        On the axis of the solution's positions [m]; reduced modulo the period.
-    step : float
-        Partition step [m], > 0, with ``count * step = P``.
-    count : int
-        Points per period.
-    n_periods : int
-        Periods ``N`` the partition spans (``count * N`` points).
-    block : int
-        Frequencies at a time, >= 1.
-
-    Returns
-    -------
-    total : ndarray of float, shape (n_freq,) [m^2/N^2]
-    force_power : ndarray of float, shape (n_freq,) [m^2/N^2]
-    """
-    n = solution.omega.size
-    total = np.empty(n, dtype=np.float64)
-    force_power = np.empty(n, dtype=np.float64)
-    blocks = frequency_blocks(n, block)
-    for rows in blocks:
-        part = solution if len(blocks) == 1 else solution_block(solution, rows)
-        response = point_response(part, force_position)
-        amplitudes = partition_amplitudes(response, step, count)
-        multipliers = response.multipliers[:, :2]
-        total[rows] = floquet_partition_power(amplitudes, multipliers, n_periods)
-        force_power[rows] = np.abs(response.receptance) ** 2
-    return total, force_power
 
 
 def partition_amplitudes(response: PointResponse, step: float, count: int) -> ComplexArray:

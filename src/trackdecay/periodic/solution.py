@@ -8,16 +8,14 @@ position (:mod:`trackdecay.periodic`, "Two bases and the switch between them").
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, replace
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from trackdecay import transfer
 from trackdecay.periodic.cell import _wave_cell
-from trackdecay.periodic.exponentials import _decays, _DecayTable
+from trackdecay.periodic.exponentials import _decays
 from trackdecay.periodic.floquet import _propagation_constants, _wave_eig
 from trackdecay.periodic.tables import (
     _source_positions,
@@ -37,15 +35,6 @@ BoolArray = NDArray[np.bool_]
 STATE_BASIS_LIMIT = 0.25
 #: Stands for a dropped scattering matrix in a cell that no longer needs it.
 _NO_SCATTERING = np.empty((4, 4, 0), dtype=np.complex128)
-#: Frequencies per block of :func:`solve_floquet` and of the track decay rate's partition
-#: sums (:func:`trackdecay.periodic.partition_power`): it bounds their work arrays on long
-#: grids (about 2.5 KiB per frequency). Every step is per frequency, so a block changes the
-#: numbers only where it leaves a single frequency to a basis (numpy takes other loops for
-#: one element: 1e-15). Not smaller: the path costs about a thousand numpy calls per block
-#: whatever its size (~3 ms), so at the paper's 897 band nodes blocks of 64, whose work
-#: arrays all stay below the C allocator's 128 KiB threshold (no fresh pages, no page faults),
-#: make the TDR about 6 times slower (``benchmarks/bench_periodic.py --blocks``).
-FREQUENCY_BLOCK = 4096
 
 
 @dataclass(frozen=True)
@@ -139,7 +128,6 @@ def solve_floquet(
     stiffness: ArrayLike,
     period: float,
     state_basis_limit: float = STATE_BASIS_LIMIT,
-    block: int = FREQUENCY_BLOCK,
 ) -> FloquetSolution:
     """Floquet waves of the infinite periodic track at every frequency (periodic.md).
 
@@ -156,9 +144,6 @@ def solve_floquet(
     state_basis_limit : float
         Scale of the switch between the bases (:func:`state_basis_size`): ``0`` forces the
         wave basis, ``inf`` the state basis.
-    block : int
-        Frequencies solved at a time (:data:`FREQUENCY_BLOCK`), >= 1; no effect on the
-        result.
 
     Returns
     -------
@@ -167,32 +152,6 @@ def solve_floquet(
     w = np.atleast_1d(np.asarray(omega, dtype=np.float64))
     period = float(period)
     p, k = _natural_cell(positions, stiffness, period, w.size)
-    parts = [
-        _solve_block(rail, w[rows], p, k[rows], period, float(state_basis_limit))
-        for rows in frequency_blocks(w.size, block)
-    ]
-    return parts[0] if len(parts) == 1 else _join(parts)
-
-
-def frequency_blocks(n_freq: int, block: int = FREQUENCY_BLOCK) -> list[slice]:
-    """Consecutive slices of at most ``block`` (>= 1) of ``n_freq`` frequencies, of equal
-    sizes to one frequency (no short last block); one empty slice if ``n_freq`` is 0."""
-    if int(block) < 1:
-        raise ValueError(f"block must be >= 1 frequency, got {block!r}")
-    count = max(1, -(-n_freq // int(block)))
-    bounds = [n_freq * i // count for i in range(count + 1)]
-    return [slice(lo, hi) for lo, hi in itertools.pairwise(bounds)]
-
-
-def _solve_block(
-    rail: RailProperties,
-    w: FloatArray,
-    p: FloatArray,
-    k: ComplexArray,
-    period: float,
-    state_basis_limit: float,
-) -> FloquetSolution:
-    """:func:`solve_floquet` of one block of frequencies (positions reduced and sorted)."""
     c1, c2, beta1, beta2 = green_coefficients(rail, w)
     size = np.maximum(np.abs(beta1), np.abs(beta2)) * period
     low = size <= state_basis_size(p.size, state_basis_limit)
@@ -215,83 +174,7 @@ def _solve_block(
     if rows_s.size:
         lam[rows_s] = state.multipliers
     return FloquetSolution(
-        rail, w, period, p, k, lam, low, wave, vec, state, rows_s, state_basis_limit
-    )
-
-
-def _join(parts: list[FloquetSolution]) -> FloquetSolution:
-    """One :class:`FloquetSolution` of consecutive blocks of frequencies (one copy each)."""
-    first = parts[0]
-    offsets = np.cumsum([0] + [part.omega.size for part in parts[:-1]])
-
-    def joined(arrays: list[NDArray[Any]], axis: int) -> NDArray[Any]:
-        return np.concatenate(arrays, axis=axis)
-
-    tables = [part.wave for part in parts]
-    decays = first.wave.decays
-    if decays is not None:  # the same distances in every block: the keys are equal
-        values = [t.decays.values for t in tables if t.decays is not None]
-        decays = _DecayTable(decays.keys, joined(values, -1))
-    wave = _WaveTables(
-        joined([t.rows + o for t, o in zip(tables, offsets, strict=True)], 0),
-        joined([t.gamma for t in tables], -1),
-        joined([t.radiation for t in tables], -1),
-        joined([t.sources for t in tables], -1),
-        decays,
-    )
-    state_rows = [part.state_rows + o for part, o in zip(parts, offsets, strict=True)]
-    return FloquetSolution(
-        first.rail,
-        joined([part.omega for part in parts], 0),
-        first.period,
-        first.positions,
-        joined([part.stiffness for part in parts], 0),
-        joined([part.multipliers for part in parts], 0),
-        joined([part.state_basis for part in parts], 0),
-        wave,
-        joined([part.ports for part in parts], -1),
-        transfer.join_state_waves([part.state for part in parts]),
-        joined(state_rows, 0),
-        first.state_basis_limit,
-    )
-
-
-def solution_block(solution: FloquetSolution, rows: slice) -> FloquetSolution:
-    """The solution at a block of consecutive frequencies ``rows`` (a slice with step 1):
-    views of its arrays, no copy of the wave tables.
-
-    Returns
-    -------
-    FloquetSolution
-        ``omega`` shape (rows.stop - rows.start,).
-    """
-    n = solution.omega.size
-    lo, hi, _ = rows.indices(n)
-    wave = solution.wave
-    # the wave- and state-basis rows in the block: consecutive entries of sorted tables
-    w_lo, w_hi = np.searchsorted(wave.rows, [lo, hi])
-    s_lo, s_hi = np.searchsorted(solution.state_rows, [lo, hi])
-    at = slice(int(w_lo), int(w_hi))
-    decays = wave.decays
-    if decays is not None:
-        decays = _DecayTable(decays.keys, decays.values[..., at])
-    tables = _WaveTables(
-        wave.rows[at] - lo, wave.gamma[:, at], wave.radiation[:, at], wave.sources[..., at], decays
-    )
-    state = transfer.state_waves_rows(solution.state, slice(int(s_lo), int(s_hi)))
-    return FloquetSolution(
-        solution.rail,
-        solution.omega[lo:hi],
-        solution.period,
-        solution.positions,
-        solution.stiffness[lo:hi],
-        solution.multipliers[lo:hi],
-        solution.state_basis[lo:hi],
-        tables,
-        solution.ports[..., at],
-        state,
-        solution.state_rows[int(s_lo) : int(s_hi)] - lo,
-        solution.state_basis_limit,
+        rail, w, period, p, k, lam, low, wave, vec, state, rows_s, float(state_basis_limit)
     )
 
 
