@@ -28,8 +28,8 @@ rail damper mid-bay):
   faults about 500 times per call or not at all depending on what the process did before,
   e.g. whether it compiled the package's source at start (no bytecode, as with
   ``PYTHONDONTWRITEBYTECODE=1`` and an editable tree) or read bytecode (an installed
-  package): the table says how many modules of each worker had bytecode, and
-  ``--compile`` writes it for both trees first.
+  package): the table says how many of the modules each worker imported had bytecode,
+  and ``--compile`` writes it for both trees first.
 
 Before every timed call the worker empties the solvers' caches (of either tree), so that
 ``sweep`` and ``tdr`` each time a full solve.
@@ -91,10 +91,18 @@ def has_bytecode(source):
 
 # before the import: whether the package's modules will be compiled at this start
 package = pathlib.Path(importlib.util.find_spec("trackdecay").origin).parent
-sources = sorted(package.rglob("*.py"))
-bytecode = [sum(map(has_bytecode, sources)), len(sources)]
+had = {str(source.resolve()): has_bytecode(source) for source in package.rglob("*.py")}
 import numpy as np
 import trackdecay as td
+
+def bytecode():
+    # of the package's modules imported so far: how many had bytecode at the start
+    imported = [
+        str(pathlib.Path(module.__file__).resolve())
+        for name, module in list(sys.modules.items())
+        if name.split(".")[0] == "trackdecay" and getattr(module, "__file__", None)
+    ]
+    return [sum(had.get(path, False) for path in imported), len(imported)]
 
 out = sys.argv[1]
 track = td.reference_track(dampers=True)
@@ -136,7 +144,7 @@ for name, func in cases.items():
     reset()
     values[name] = func()  # warm-up, and the result compared between trees
 np.savez(out, **{k.replace(" ", "_"): v for k, v in values.items()})
-print(json.dumps({"module": td.__file__, "bytecode": bytecode}), flush=True)
+print(json.dumps({"module": td.__file__, "bytecode": bytecode()}), flush=True)
 for line in sys.stdin:
     name = line.strip()
     reset()
@@ -166,7 +174,7 @@ class Worker:
         assert self.proc.stdout is not None
         hello = json.loads(self.proc.stdout.readline())
         module = hello["module"]
-        #: modules of the package with a valid .pyc when the worker started, and all of them
+        #: modules of the package it imported that had a valid .pyc when it started, and all
         self.bytecode: tuple[int, int] = tuple(hello["bytecode"])
         expected = (src if src is not None else ROOT / "src") / "trackdecay"
         if Path(module).resolve().parent != expected.resolve():
@@ -359,7 +367,7 @@ def main() -> None:
         "Periodic solver, paper track with dampers, one core (OMP/OPENBLAS_NUM_THREADS=1), "
         f"medians of {args.calls} paired calls; wall clock and CPU time of the calling thread"
     )
-    print(f"modules with bytecode when each worker started: {bytecode}")
+    print(f"imported modules that had bytecode when each worker started: {bytecode}")
     head = f"{'case':<12}{'time':<6}{'after':>11}{'target':>10}"
     if before is not None:
         head += f"{'before':>11}{'speed-up':>10}{'max rel. diff':>15}"
