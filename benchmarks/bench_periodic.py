@@ -21,7 +21,15 @@ rail damper mid-bay):
 * ``tdr alone``: ``tdr`` again, in a second pair of workers that run nothing else (as a
   study of TDRs does): there the memory a call allocates is mostly fresh from the system
   (the allocator returns freed memory between calls), and its first-touch page faults
-  count; the other cases' workers, warmed up by ``field``, hide them.
+  count; the other cases' workers, warmed up by ``field``, hide them. How many depends on
+  the C allocator's state, not on the code alone: glibc maps an allocation above its mmap
+  threshold (128 KiB, raised to the largest mapped block freed so far) fresh from the system,
+  and returns the top of the heap once more than twice that is free. So the same code
+  faults about 500 times per call or not at all depending on what the process did before,
+  e.g. whether it compiled the package's source at start (no bytecode, as with
+  ``PYTHONDONTWRITEBYTECODE=1`` and an editable tree) or read bytecode (an installed
+  package): the table says how many of the modules each worker imported had bytecode,
+  and ``--compile`` writes it for both trees first.
 
 Before every timed call the worker empties the solvers' caches (of either tree), so that
 ``sweep`` and ``tdr`` each time a full solve.
@@ -35,6 +43,12 @@ timed by the wall clock and by the CPU time of its thread (which a loaded machin
 less); the table gives the medians of ``--calls`` calls and of the paired ratios, and the
 largest relative difference of the two trees' results (target 1e-10), and the median
 minor page faults per call (after; before on the ``cpu`` line).
+
+``--blocks`` adds the TDR's periodic path done block by block of frequencies with the layer-1
+functions (this tree, in this process; every step is per frequency, so the numbers do not
+change): blocks small enough that every work array stays below 128 KiB make it fault free
+whatever the allocator's state, but the path costs about as many numpy calls per block as
+for the whole grid (about a thousand), so each block adds about the time of a whole call.
 
 ``--truncated`` adds the comparison with the truncated solver (its time at N = 121 and its
 error against the periodic receptance for N = 61 ... 301).
@@ -61,9 +75,34 @@ ALONE = ("tdr alone",)  # cases timed in workers that run nothing else
 CANDIDATE_N = (61, 121, 181, 241, 301)
 
 WORKER = r"""
-import json, resource, sys, time
+import importlib.util, json, pathlib, resource, sys, time
+
+def has_bytecode(source):
+    # a .pyc that Python will use for this source: same magic, mtime and size
+    pyc = pathlib.Path(importlib.util.cache_from_source(str(source)))
+    if not pyc.exists():
+        return False
+    head, stat = pyc.read_bytes()[:16], source.stat()
+    return (
+        head[:4] == importlib.util.MAGIC_NUMBER
+        and int.from_bytes(head[8:12], "little") == int(stat.st_mtime) & 0xFFFFFFFF
+        and int.from_bytes(head[12:16], "little") == stat.st_size & 0xFFFFFFFF
+    )
+
+# before the import: whether the package's modules will be compiled at this start
+package = pathlib.Path(importlib.util.find_spec("trackdecay").origin).parent
+had = {str(source.resolve()): has_bytecode(source) for source in package.rglob("*.py")}
 import numpy as np
 import trackdecay as td
+
+def bytecode():
+    # of the package's modules imported so far: how many had bytecode at the start
+    imported = [
+        str(pathlib.Path(module.__file__).resolve())
+        for name, module in list(sys.modules.items())
+        if name.split(".")[0] == "trackdecay" and getattr(module, "__file__", None)
+    ]
+    return [sum(had.get(path, False) for path in imported), len(imported)]
 
 out = sys.argv[1]
 track = td.reference_track(dampers=True)
@@ -105,7 +144,7 @@ for name, func in cases.items():
     reset()
     values[name] = func()  # warm-up, and the result compared between trees
 np.savez(out, **{k.replace(" ", "_"): v for k, v in values.items()})
-print(json.dumps({"module": td.__file__}), flush=True)
+print(json.dumps({"module": td.__file__, "bytecode": bytecode()}), flush=True)
 for line in sys.stdin:
     name = line.strip()
     reset()
@@ -133,7 +172,10 @@ class Worker:
             env=env,
         )
         assert self.proc.stdout is not None
-        module = json.loads(self.proc.stdout.readline())["module"]
+        hello = json.loads(self.proc.stdout.readline())
+        module = hello["module"]
+        #: modules of the package it imported that had a valid .pyc when it started, and all
+        self.bytecode: tuple[int, int] = tuple(hello["bytecode"])
         expected = (src if src is not None else ROOT / "src") / "trackdecay"
         if Path(module).resolve().parent != expected.resolve():
             raise RuntimeError(f"worker imported {module}, expected {expected}")
@@ -198,21 +240,100 @@ def truncated_rows() -> list[tuple[str, str, str]]:
     return rows
 
 
+def block_rows(calls: int) -> list[tuple[str, str, str]]:
+    """The TDR's periodic path (paper settings, mid-span: solve, point response, partition
+    amplitudes and their closed-form sum, as ``decay_result.decay_rate_values`` does) done
+    block by block of frequencies with the layer-1 functions, in this process: CPU time and
+    minor page faults per call, and the largest difference from one block (target 0)."""
+    import resource
+
+    import trackdecay as td
+    from trackdecay import decay, decay_result, periodic
+    from trackdecay.bands import third_octave_bands
+    from trackdecay.response import reduced_position, resolve_position
+
+    track = td.reference_track(dampers=True)
+    bands = third_octave_bands(100, 2000)
+    frequency = decay_result._band_frequencies(bands.lower.tobytes(), bands.upper.tobytes(), 64)
+    omega = 2 * np.pi * frequency
+    positions, stiffness = track.cell_attachments(omega)
+    step = track.sleeper_bay * decay_result.PARTITION_STEP_BAYS
+    xi = reduced_position(track, resolve_position(track, "midspan")[0])
+    n_periods = decay_result.PARTITION_EXTENT_BAYS
+
+    def run(block: int) -> np.ndarray:
+        total = np.empty(frequency.size)
+        for lo in range(0, frequency.size, block):
+            rows = slice(lo, min(lo + block, frequency.size))
+            solution = periodic.solve_floquet(
+                track.rail.properties, omega[rows], positions, stiffness[rows], track.period
+            )
+            response = periodic.point_response(solution, xi)
+            amplitudes = periodic.partition_amplitudes(response, step, 32)
+            lam = solution.multipliers[:, :2]
+            total[rows] = decay.floquet_partition_power(amplitudes, lam, n_periods)
+        return total
+
+    sizes = (frequency.size, 300, 128, 64)
+    reference = run(frequency.size)
+    cpu: dict[int, list[float]] = {b: [] for b in sizes}
+    faults: dict[int, list[float]] = {b: [] for b in sizes}
+    difference = dict.fromkeys(sizes, 0.0)
+    for _ in range(calls):  # the block sizes in turn: all see the same load
+        for block in sizes:
+            start_faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+            start = time.thread_time()
+            got = run(block)
+            cpu[block].append(time.thread_time() - start)
+            faults[block].append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - start_faults)
+            relative = float(np.max(np.abs(got - reference) / np.abs(reference)))
+            difference[block] = max(difference[block], relative)
+    return [
+        (
+            f"block {block} ({-(-frequency.size // block)} blocks)",
+            f"{statistics.median(cpu[block]) * 1e3:.2f} ms cpu, "
+            f"{statistics.median(faults[block]):.0f} faults",
+            f"max rel. diff {difference[block]:.1e} (target 0)",
+        )
+        for block in sizes
+    ]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--baseline", help="git revision to compare with (e.g. main)")
     parser.add_argument("--calls", type=int, default=41, help="paired calls per case (41)")
     parser.add_argument("--truncated", action="store_true", help="add the truncated rows")
+    parser.add_argument(
+        "--blocks", action="store_true", help="add the rows of the TDR solved in blocks"
+    )
+    parser.add_argument(
+        "--compile",
+        action="store_true",
+        help="compile both trees' bytecode first (as an installed package has it)",
+    )
     args = parser.parse_args()
 
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
+        src = export_revision(args.baseline, folder) if args.baseline else None
+        if args.compile:
+            for tree in [ROOT / "src", *([src] if src is not None else [])]:
+                subprocess.run(
+                    [sys.executable, "-m", "compileall", "-q", str(tree / "trackdecay")],
+                    check=True,
+                    env={k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"},
+                )
         workers = {"after": Worker(None, folder / "after.npz")}
         alone = {"after": Worker(None, folder / "after_alone.npz", alone=True)}
-        if args.baseline:
-            src = export_revision(args.baseline, folder)
+        if src is not None:
             workers["before"] = Worker(src, folder / "b.npz")
             alone["before"] = Worker(src, folder / "b_alone.npz", alone=True)
+        bytecode = ", ".join(
+            f"{label}{' (tdr alone)' if group is alone else ''} {w.bytecode[0]}/{w.bytecode[1]}"
+            for group in (workers, alone)
+            for label, w in group.items()
+        )
         kinds = ("wall", "cpu", "faults")
         times = {kind: {k: {c: [] for c in CASES} for k in workers} for kind in kinds}
         ratios: dict[str, dict[str, list[float]]] = {
@@ -246,6 +367,7 @@ def main() -> None:
         "Periodic solver, paper track with dampers, one core (OMP/OPENBLAS_NUM_THREADS=1), "
         f"medians of {args.calls} paired calls; wall clock and CPU time of the calling thread"
     )
+    print(f"imported modules that had bytecode when each worker started: {bytecode}")
     head = f"{'case':<12}{'time':<6}{'after':>11}{'target':>10}"
     if before is not None:
         head += f"{'before':>11}{'speed-up':>10}{'max rel. diff':>15}"
@@ -268,6 +390,11 @@ def main() -> None:
             elif before is not None:
                 line += f"{'':>15}{statistics.median(times['faults']['before'][name]):>13.0f}"
             print(line)
+    if args.blocks:
+        print()
+        print(f"TDR path in blocks of frequencies, in this process, {args.calls} calls")
+        for name, value, target in block_rows(args.calls):
+            print(f"{name:<24}{value:>28}  {target}")
     if args.truncated:
         print()
         for name, value, target in truncated_rows():
