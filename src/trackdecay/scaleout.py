@@ -44,9 +44,12 @@ import time
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from types import TracebackType
-from typing import Any, Literal, Protocol, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, Protocol, TypeVar
 
 from trackdecay.errors import UserError
+
+if TYPE_CHECKING:
+    from concurrent.futures import Future
 
 __all__ = [
     "AUTO_MIN_SECONDS",
@@ -220,6 +223,19 @@ class ProcessExecutor(_Closing):
             warnings.simplefilter("ignore", DeprecationWarning)
             futures = {self._pool.submit(function, item): i for i, item in enumerate(items)}
         return self._as_completed(futures)
+
+    def submit(self, function: Callable[..., R], *args: Any, **kwargs: Any) -> Future[R]:
+        """``function(*args, **kwargs)`` on a worker, started now; its future.
+
+        For one long task that this process waits for after doing something else
+        meanwhile (``trackdecay paper`` computes the study on one worker while it gets
+        ready to draw); leaving the ``with`` block by an exception (or Ctrl-C, SIGTERM)
+        stops the worker at once, as for :meth:`map_as_completed`.
+        """
+        with warnings.catch_warnings():
+            # as in map_as_completed: the fork may happen here
+            warnings.simplefilter("ignore", DeprecationWarning)
+            return self._pool.submit(function, *args, **kwargs)
 
     def _as_completed(self, futures: dict[Any, int]) -> Iterator[tuple[int, Any]]:
         from concurrent.futures import as_completed

@@ -26,6 +26,7 @@ Example:
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib.util
 import sys
 import time
@@ -146,10 +147,10 @@ def run(args: argparse.Namespace) -> int:
     from trackdecay import study
     from trackdecay.commands._common import numpy_only_xarray
     from trackdecay.io import check_output_folder
-    from trackdecay.report import FigureWorkers, check_output_dir, write_report
+    from trackdecay.report import check_output_dir, compute_for_report, write_report
 
     # numpy data only: xarray's first look for Dask arrays and pint quantities imports
-    # neither here (nor in the figure workers forked from here)
+    # neither here (nor in the processes forked from here)
     numpy_only_xarray()
     check_output_folder(args.output)  # fail before computing
     check_output_dir(args.output, args.force)
@@ -161,25 +162,30 @@ def run(args: argparse.Namespace) -> int:
     settings = study.StudySettings.quick() if args.quick else study.StudySettings()
     progress = not args.no_progress
     start = time.perf_counter()
-    # the figure workers start (import matplotlib, warm up), compute the scenarios, then draw
-    with FigureWorkers() as workers:
-        ds = study.compute_study(
-            study.reference_grid(), settings, progress=progress, title=TITLE, executor=workers
+    # the study on one forked process while this one gets ready to draw; write_report then
+    # forks its figure workers from here, with the Dataset and the warm-up
+    ds = compute_for_report(
+        functools.partial(
+            study.compute_study,
+            study.reference_grid(),
+            settings,
+            progress=progress,
+            title=TITLE,
         )
-        computed = time.perf_counter()
-        try:
-            write_report(
-                ds,
-                args.output,
-                force=args.force,
-                progress=progress,
-                notes=report_notes(ds, args.quick),
-                formats=formats,
-                style=style,
-                workers=workers,
-            )
-        except OSError as exc:
-            raise UserError(f"cannot write {args.output!r}: {exc.strerror or exc}") from exc
+    )
+    computed = time.perf_counter()
+    try:
+        write_report(
+            ds,
+            args.output,
+            force=args.force,
+            progress=progress,
+            notes=report_notes(ds, args.quick),
+            formats=formats,
+            style=style,
+        )
+    except OSError as exc:
+        raise UserError(f"cannot write {args.output!r}: {exc.strerror or exc}") from exc
     done = time.perf_counter()
     print(_summary(ds, (computed - start, done - computed), args.output), file=sys.stdout)
     return 0

@@ -51,7 +51,7 @@ from trackdecay.report.style import DEFAULT_STYLE, PlotStyle
 from trackdecay.report.tables import DEFAULT_THRESHOLD, RaiseThreshold
 from trackdecay.report.workers import FIGURE_DPI as FIGURE_DPI
 from trackdecay.report.workers import FIGURE_WORKERS as FIGURE_WORKERS
-from trackdecay.report.workers import FigureWorkers, _render_figures
+from trackdecay.report.workers import FigureWorkers, _render_figures, compute_for_report, warm_up
 from trackdecay.report.workers import _render_one as _render_one
 from trackdecay.report.workers import _start_worker as _start_worker
 
@@ -67,7 +67,9 @@ __all__ = [
     "PlotStyle",
     "RaiseThreshold",
     "check_output_dir",
+    "compute_for_report",
     "remove_stale_temporaries",
+    "warm_up",
     "write_report",
 ]
 

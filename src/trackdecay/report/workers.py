@@ -1,6 +1,8 @@
-"""The processes that draw a report's figures (:class:`FigureWorkers`), forked ahead of
-:func:`~trackdecay.report.write_report` and dying with their parent, and the drawing of one
-figure into the report's temporary folder (layer 3; part of :mod:`trackdecay.report`).
+"""The processes that draw a report's figures (:class:`FigureWorkers`), forked by
+:func:`~trackdecay.report.write_report` and dying with their parent, the computation of a
+report's study beside this process's warm-up for them (:func:`compute_for_report`), and the
+drawing of one figure into the report's temporary folder (layer 3; part of
+:mod:`trackdecay.report`).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import xarray as xr
 
 from trackdecay.io import write_csv
 from trackdecay.report.style import PlotStyle
-from trackdecay.scaleout import init_forked_worker
+from trackdecay.scaleout import ProcessExecutor, fork_available, init_forked_worker
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -30,20 +32,22 @@ FIGURE_WORKERS = 2
 #: In this process: the Dataset of the report being written and its token. In a worker: the
 #: Dataset it was last sent (or inherited when forked), kept for the next figure.
 _SHARED: dict[str, Any] = {}
+#: ``pid``: the process that ran :func:`warm_up` (inherited by a fork, as the warm-up).
+_WARM: dict[str, int] = {}
 
 
-def _start_worker(parent: int) -> None:
-    """Worker initializer: watch the parent, then import matplotlib and draw and save one
-    small figure as the report's figures are drawn (fonts, glyphs, tick machinery, the PNG
-    writer and xarray's array types loaded once, before the first figure is asked for).
-    Ctrl-C and SIGTERM are left to the parent, which stops the workers; no BLAS threads of
-    their own (one process per core): :func:`trackdecay.scaleout.init_forked_worker`, as
-    the workers of :class:`trackdecay.scaleout.ProcessExecutor`."""
-    init_forked_worker(parent)
+def warm_up() -> None:
+    """Get this process ready to draw the report's figures: import matplotlib and draw and
+    save one small figure as the report's figures are drawn (fonts, glyphs, tick
+    machinery, the PNG writer and xarray's array types loaded once, about 1 s of CPU).
+
+    Figure workers forked afterwards (:class:`FigureWorkers`) inherit all of it and skip
+    their own warm-up. :func:`compute_for_report` calls it while the study is computed.
+    """
     import io
 
     from trackdecay.plotting import frequency_axis, receptance_axis, save_png
-    from trackdecay.report.draw import _grid, _legend_below, _panel_title, _title
+    from trackdecay.report.draw import _grid, _legend_below, _panel_title, _title, close
 
     fig, axes = _grid(1, 1, width=3.0, height=2.0, legend_rows=1)
     frequency = np.geomspace(10.0, 2500.0, 64)
@@ -55,27 +59,86 @@ def _start_worker(parent: int) -> None:
     _legend_below(fig, handles, labels, 1)
     _title(fig, "warm-up")
     save_png(fig, io.BytesIO(), FIGURE_DPI)
-    from trackdecay.report.draw import close
-
     close(fig)
     xr.DataArray(np.zeros(2), dims="x", coords={"x": [0.0, 1.0]}).sel(x=1.0)
+    _WARM["pid"] = os.getpid()
+
+
+def _start_worker(parent: int) -> None:
+    """Worker initializer: watch the parent, then warm up (:func:`warm_up`) unless the
+    parent had (a fork inherits it), so that workers started before a long computation
+    have their start-up done when the figures are asked for. Ctrl-C and SIGTERM are left
+    to the parent, which stops the workers; no BLAS threads of their own (one process per
+    core): :func:`trackdecay.scaleout.init_forked_worker`, as the workers of
+    :class:`trackdecay.scaleout.ProcessExecutor`."""
+    warm = "pid" in _WARM
+    init_forked_worker(parent)
+    if not warm:
+        warm_up()
 
 
 def _ready() -> int:
     return os.getpid()
 
 
+def forks_figure_workers() -> bool:
+    """Whether :class:`FigureWorkers` (by default) draws on forked processes: the system
+    can fork and has more than one core."""
+    return min(FIGURE_WORKERS, os.cpu_count() or 1) > 1 and fork_available()
+
+
+def compute_for_report(compute: Callable[[], xr.Dataset]) -> xr.Dataset:
+    """``compute()`` on one forked process while this one warms up to draw; its Dataset.
+
+    The study of a report and the figures' start-up (:func:`warm_up`: matplotlib's import
+    and a first figure, about 1 s of CPU) take about as long as each other and run side
+    by side, one per core. :func:`~trackdecay.report.write_report` then forks its figure
+    workers from this process after the Dataset exists: they inherit the warm-up and the
+    Dataset, so that none of them warms up again or is sent the Dataset. The Dataset is
+    pickled back from the computing process, the same bit for bit as computed here.
+
+    The computing process is a worker of :class:`trackdecay.scaleout.ProcessExecutor`: it
+    leaves Ctrl-C and SIGTERM to this process, whose interrupt stops it at once (as does
+    an exception of ``compute``, raised here), and exits within
+    :data:`trackdecay.scaleout.PARENT_CHECK_INTERVAL` if this process is killed. Where no
+    figure workers are forked (:func:`forks_figure_workers`: no fork, one core),
+    ``compute()`` runs in this process and nothing warms up ahead.
+
+    Parameters
+    ----------
+    compute : callable
+        ``compute() -> xarray.Dataset``; sent to the forked process, so picklable (a
+        module-level function or a :func:`functools.partial` of one). A progress bar it
+        draws is drawn by that process on the same stderr.
+
+    Returns
+    -------
+    xarray.Dataset
+        What ``compute()`` returned.
+    """
+    if not forks_figure_workers():
+        return compute()
+    with ProcessExecutor(1) as computing:
+        dataset = computing.submit(compute)
+        warm_up()
+        return dataset.result()
+
+
 class FigureWorkers:
-    """The processes that draw the figures of ``write_report``, started ahead of it.
+    """The processes that draw the figures of ``write_report``.
 
     Up to :data:`FIGURE_WORKERS` forked processes (none where the system cannot fork, or on
-    one core: the figures are then drawn in this process). Each imports matplotlib and draws
-    one small figure as soon as it starts, so that workers started before a long computation
-    have their start-up done when the figures are asked for: ``trackdecay paper`` starts them
-    before computing the study and computes its scenarios on them too (they are an executor:
-    :meth:`map_as_completed`). They exit as soon as their parent is
-    gone. Use as a context manager (or call :meth:`close`); pass to
-    ``write_report(..., workers=...)``, which otherwise starts its own.
+    one core: the figures are then drawn in this process). Each is ready to draw as soon as
+    it starts: forked from a process that has warmed up (:func:`warm_up`), it inherits
+    that; otherwise it imports matplotlib and draws one small figure itself. They exit as
+    soon as their parent is gone. :func:`~trackdecay.report.write_report` forks its own
+    after the Dataset exists (they inherit it, and hold the run folder's lock);
+    ``trackdecay paper`` computes the study on one process meanwhile
+    (:func:`compute_for_report`). Started earlier and passed to
+    ``write_report(..., workers=...)``, they are sent the Dataset with every figure (and
+    unpickle it once); they are an executor too (:meth:`map_as_completed`), so that a
+    computation can run on them before they draw. Use as a context manager (or call
+    :meth:`close`).
 
     Parameters
     ----------
@@ -92,7 +155,7 @@ class FigureWorkers:
         #: the token of the report whose Dataset the workers inherited (forked meanwhile)
         self.inherited = _SHARED.get("token")
         self.pool: Any = None
-        if self.processes > 1 and "fork" in mp.get_all_start_methods():
+        if self.processes > 1 and fork_available():
             # xarray looks for dask's array type (importing dask.array, 0.5 s) once per
             # process: here, once for all, and this process would do it when computing
             xr.DataArray(np.zeros(1))
@@ -258,7 +321,9 @@ def _render_figures(
     futures: dict[Any, int] = {}
     try:
         if workers is None:
-            workers = FigureWorkers()  # forked now: they inherit the Dataset
+            # forked now: they inherit the Dataset (no payload) and the open lock file of
+            # the run folder (write_report's _RunLock)
+            workers = FigureWorkers()
         payload = None
         if workers.pool is not None and workers.inherited != token:
             # started before the Dataset existed: each task carries it (4 MB for the
