@@ -330,14 +330,14 @@ def write_csv(
         frame.to_csv(path, index=False, float_format=float_format, lineterminator="\n")
         return
     header = ",".join(_csv_quoted(str(name)) for name in frame.columns)
-    lines = (",".join(row) + "\n" for row in zip(*columns, strict=True))
+    # the rows joined in C (map of str.join), not in a Python loop over the rows
+    rows = "\n".join(map(",".join, zip(*columns, strict=True)))
+    text = f"{header}\n{rows}\n" if rows else f"{header}\n"
     if isinstance(path, (str, os.PathLike)):
         with open(path, "w", encoding="utf-8", newline="") as handle:
-            handle.write(header + "\n")
-            handle.writelines(lines)
+            handle.write(text)
         return
-    path.write(header + "\n")
-    path.writelines(lines)
+    path.write(text)
 
 
 def _csv_quoted(text: str) -> str:
@@ -359,9 +359,9 @@ def _csv_cells(values: np.ndarray, float_format: str) -> list[str] | None:
     codes, distinct = pd.factorize(values)  # missing values (NaN, None) get code -1
     distinct = np.asarray(distinct).tolist()
     if kind == "f":
-        texts = [float_format % v for v in distinct]
+        texts = _formatted(float_format, distinct)
     elif kind in "iub":
-        texts = [str(v) for v in distinct]
+        texts = list(map(str, distinct))
     elif all(isinstance(v, str) for v in distinct):
         texts = [_csv_quoted(v) for v in distinct]
     else:
@@ -374,6 +374,13 @@ def _csv_cells(values: np.ndarray, float_format: str) -> list[str] | None:
             cells[zero & negative] = float_format % -0.0
             cells[zero & ~negative] = float_format % 0.0
     return cells.tolist()
+
+
+def _formatted(float_format: str, values: list[float]) -> list[str]:
+    """``[float_format % v for v in values]``, formatted by one ``%`` over all of them."""
+    if "\n" in float_format or not values:
+        return [float_format % v for v in values]
+    return ("\n".join([float_format] * len(values)) % tuple(values)).split("\n")
 
 
 def _emit(output: str, writer: Callable[[IO[str]], None], files: FileGroup | None) -> None:

@@ -76,6 +76,7 @@ from trackdecay.report.panels import _legend_rows as _legend_rows
 from trackdecay.report.panels import _mn as _mn
 from trackdecay.report.panels import _pad_label as _pad_label
 from trackdecay.report.panels import _panel_title as _panel_title
+from trackdecay.report.panels import _picker as _picker
 from trackdecay.report.panels import _plt as _plt
 from trackdecay.report.panels import _receptance_axes as _receptance_axes
 from trackdecay.report.panels import _receptance_frame as _receptance_frame
@@ -101,8 +102,10 @@ def _receptance_by_support(
         _require(ds, ["receptance"], PAPER_DIMS)
         bay = _bay_index(ds, bay_index)
         sub = ds.receptance.sel(bay=bay, dampers=ds["dampers"].values[0])
+        pick = _picker(sub)
         pads, ballasts = ds["pad"].values, ds["ballast"].values
         positions = ds["position"].values
+        frequency = ds["frequency"].values
         fig, axes = _grid(len(pads), len(ballasts), height=3.2, legend_rows=1)
         n = 0
         for i, pad in enumerate(pads):
@@ -110,10 +113,9 @@ def _receptance_by_support(
                 ax = axes[i, j]
                 for k, pos in enumerate(positions):
                     curve = receptance_magnitude(
-                        sub.sel(pad=pad, ballast=ballast, position=pos).values,
-                        style.receptance_db,
+                        pick(pad=pad, ballast=ballast, position=pos), style.receptance_db
                     )
-                    ax.plot(ds["frequency"], curve, color=_colour(k), label=position_text(pos))
+                    ax.plot(frequency, curve, color=_colour(k), label=position_text(pos))
                 _receptance_axes(ax, ds, style)
                 _panel_title(ax, n, f"{_pad_label(ds, pad)}, {_ballast_label(ds, ballast)}")
                 n += 1
@@ -181,9 +183,10 @@ def _fig05(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.Da
     fig, axes = _grid(3, 1, width=9.0, height=2.6, legend_rows=1)
     x = ds["x"].values
     names = {"propagative": "propagative part", "evanescent": "evanescent part", "both": "both"}
+    pick = _picker(ds.free_wave)
     for k, part in enumerate(ds["part"].values):
         ax = axes[k, 0]
-        _snapshot_axes(ax, x, ds.free_wave.sel(part=part).values)
+        _snapshot_axes(ax, x, pick(part=part))
         _panel_title(ax, k, names.get(str(part), str(part)))
     handles, labels = axes[0, 0].get_legend_handles_labels()
     _legend_below(fig, handles, labels, 7)
@@ -214,9 +217,10 @@ def _supported_snapshots(
             k = np.arange(-50, 51)
             s = (k + 0.5) * bay
             sleepers = list(s[np.abs(s) <= x.max()])
+        pick = _picker(ds.supported_wave)
         for n, f in enumerate(available):
             ax = axes[n // ncols, n % ncols]
-            _snapshot_axes(ax, x, ds.supported_wave.sel(wave_frequency=f).values, sleepers)
+            _snapshot_axes(ax, x, pick(wave_frequency=f), sleepers)
             _panel_title(ax, n, f"{f:g} Hz")
         for n in range(len(available), nrows * ncols):
             axes[n // ncols, n % ncols].set_visible(False)
@@ -265,12 +269,14 @@ def _fig08(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.Da
     fig, axes = _constrained(1, 1, width=11.0, height=0.55 * stacked.sizes["scenario"] + 2.4)
     ax = axes[0, 0]
     f = ds["frequency"].values
+    regime_at = _picker(regime.transpose(..., "frequency"))
+    main_at = _picker(main) if main is not None else None
     for n, key in enumerate(stacked.scenario.values):
         key_t = key if isinstance(key, tuple) else (key,)
         names = [d for d in regime.dims if d != "frequency"]
         sel = dict(zip(names, key_t, strict=True))
         labels.append(_scenario_text(ds, sel))
-        for lo, hi, prop in regime_intervals(f, stacked.sel(scenario=key).values.astype(bool)):
+        for lo, hi, prop in regime_intervals(f, regime_at(**sel).astype(bool)):
             ax.barh(
                 n,
                 hi - lo,
@@ -287,9 +293,9 @@ def _fig08(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.Da
                     "regime": "propagative" if prop else "standing",
                 }
             )
-        if main is not None:
+        if main is not None and main_at is not None:
             for feature, marker in zip(main["feature"].values, "v^sDo", strict=False):
-                value = float(main.sel(sel).sel(feature=feature))
+                value = float(main_at(**sel, feature=feature))
                 if np.isfinite(value):
                     ax.plot(value, n, marker=marker, color="k", ms=5, ls="none")
     ax.set_yticks(range(len(labels)), labels, fontsize="small")
@@ -334,7 +340,9 @@ def _tdr_by_support(bay_index: int) -> Callable[..., tuple[Any, pd.DataFrame]]:
         _require(ds, ["tdr"], PAPER_DIMS)
         bay = _bay_index(ds, bay_index)
         sub = ds.tdr.sel(bay=bay, dampers=ds["dampers"].values[0])
+        pick = _picker(sub)
         pads, ballasts = ds["pad"].values, ds["ballast"].values
+        bands = ds["band"].values
         fig, axes = _grid(len(pads), len(ballasts), height=3.6, axis=BAND_AXIS, legend_rows=1)
         n = 0
         for i, pad in enumerate(pads):
@@ -342,14 +350,14 @@ def _tdr_by_support(bay_index: int) -> Callable[..., tuple[Any, pd.DataFrame]]:
                 ax = axes[i, j]
                 for k, pos in enumerate(ds["position"].values):
                     ax.plot(
-                        ds["band"],
-                        sub.sel(pad=pad, ballast=ballast, position=pos),
+                        bands,
+                        pick(pad=pad, ballast=ballast, position=pos),
                         marker=MARKERS[k % len(MARKERS)],
                         ms=4,
                         color=_colour(k),
                         label=position_text(pos),
                     )
-                _tdr_axes(ax, ds["band"].values)
+                _tdr_axes(ax, bands)
                 _panel_title(ax, n, f"{_pad_label(ds, pad)}, {_ballast_label(ds, ballast)}")
                 n += 1
         handles, labels = axes[0, 0].get_legend_handles_labels()
@@ -376,9 +384,10 @@ def _fig11(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.Da
     fig, axes = _grid(1, 2, width=11.0, height=4.2, legend_rows=_legend_rows(n_lines, 4))
     f = ds["frequency"].values
     rows: dict[str, Any] = {"frequency_hz": f}
+    pick = _picker(h)
     for s, stage in enumerate(h["stage"].values):
         for d, damping in enumerate(h["damping"].values):
-            v = h.sel(stage=stage, damping=damping).values
+            v = pick(stage=stage, damping=damping)
             label = f"H{str(stage).translate(str.maketrans('0123456789', '₀₁₂₃₄₅₆₇₈₉'))}, {damping}"
             kw = {"color": _colour(s), "ls": LINESTYLES[d % len(LINESTYLES)]}
             axes[0, 0].plot(f, np.abs(v), label=label, **kw)
@@ -440,6 +449,9 @@ def _by_position_pad(
         axis=BAND_AXIS if tdr else FREQUENCY_AXIS,
         legend_rows=_legend_rows(n_lines, 4),
     )
+    pick = _picker(ds[var])
+    axis = "band" if tdr else "frequency"
+    x = ds[axis].values
     frames = []
     n = 0
     for i, pos in enumerate(positions):
@@ -448,24 +460,25 @@ def _by_position_pad(
             for k, (sel, label) in enumerate(line_specs):
                 sel = dict(sel)
                 sel_bay = sel.pop("bay", bay)
-                da = ds[var].sel(pad=pad, position=pos, bay=sel_bay, **sel)
+                values = pick(pad=pad, position=pos, bay=sel_bay, **sel)
                 style_kw = {
                     "color": COLOURS[k % 2 if n_lines > 2 else k % len(COLOURS)],
                     "ls": LINESTYLES[(k // 2) % len(LINESTYLES)] if n_lines > 2 else "-",
                 }
                 if tdr:
-                    ax.plot(
-                        ds["band"].values, da.values, marker="o", ms=3.5, label=label, **style_kw
-                    )
+                    ax.plot(x, values, marker="o", ms=3.5, label=label, **style_kw)
+                    data = {"tdr_db_per_m": values}
                 else:
-                    y = receptance_magnitude(da.values, style.receptance_db)
-                    ax.plot(ds["frequency"].values, y, lw=1.1, label=label, **style_kw)
-                frame = (_tidy(da, "tdr_db_per_m") if tdr else _receptance_frame(da)).assign(
-                    pad=pad, position=pos, bay=sel_bay, **sel
-                )
-                frames.append(frame)
+                    y = receptance_magnitude(values, style.receptance_db)
+                    ax.plot(x, y, lw=1.1, label=label, **style_kw)
+                    data = {
+                        "receptance_magnitude_m_per_n": np.abs(values),
+                        "receptance_phase_deg": np.degrees(np.angle(values)),
+                    }
+                scalars = {"pad": pad, "position": pos, "bay": sel_bay, **sel}
+                frames.append(pd.DataFrame({axis: x, **data, **scalars}))
             if tdr:
-                _tdr_axes(ax, ds["band"].values)
+                _tdr_axes(ax, x)
             else:
                 _receptance_axes(ax, ds, style)
             _panel_title(ax, n, f"{position_text(pos)}, {_pad_label(ds, pad)}")

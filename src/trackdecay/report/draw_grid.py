@@ -6,6 +6,7 @@ dynamic stiffness (layer 3; the pattern is written at the top of
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from typing import Any
 
@@ -35,6 +36,7 @@ from trackdecay.report.panels import (
     _legend_rows,
     _pad_label,
     _panel_title,
+    _picker,
     _receptance_axes,
     _receptance_frame,
     _require,
@@ -50,15 +52,18 @@ from trackdecay.study.settings import position_text
 # -- TDR vs the principal Floquet wave (not in the paper) -----------------------------------
 
 
-def _band_average(ds: xr.Dataset, da: xr.DataArray) -> xr.DataArray:
-    """Mean over each band's frequencies of a ``frequency`` DataArray -> ``band``."""
+def _band_average(ds: xr.Dataset, values: np.ndarray) -> np.ndarray:
+    """Mean over each band's frequencies of ``values``, shape ``(frequency,)`` -> shape
+    ``(band,)`` (NaN for a band without frequencies; NaN values skipped, as xarray's
+    ``mean``, which calls the same ``numpy.nanmean``)."""
     f = ds["frequency"].values
     lower, upper = ds["band_lower"].values, ds["band_upper"].values
-    parts = [
-        da.isel(frequency=(f >= lo) & (f < hi)).mean("frequency")
-        for lo, hi in zip(lower, upper, strict=True)
-    ]
-    return xr.concat(parts, dim=ds["band"])
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "Mean of empty slice", RuntimeWarning)
+        means = [
+            np.nanmean(values[(f >= lo) & (f < hi)]) for lo, hi in zip(lower, upper, strict=True)
+        ]
+    return np.asarray(means, dtype=np.float64)
 
 
 def _floquet(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.DataFrame]:
@@ -75,19 +80,22 @@ def _floquet(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.
     )
     frames = []
     n = 0
+    tdr_at = _picker(ds["tdr"].transpose(..., "position", "band"))
+    decay_at = _picker(ds["principal_decay_rate"])
+    positions, bands = ds["position"].values, ds["band"].values
     for i, pad in enumerate(pads):
         for j, ballast in enumerate(ballasts):
             ax = axes[i, j]
             sel = {"pad": pad, "ballast": ballast, "bay": bay}
             for k, dampers in enumerate(ds["dampers"].values):
-                tdr = ds["tdr"].sel(**sel, dampers=dampers)
-                floquet = _band_average(ds, ds["principal_decay_rate"].sel(**sel, dampers=dampers))
+                tdr = tdr_at(**sel, dampers=dampers)  # (position, band)
+                floquet = _band_average(ds, decay_at(**sel, dampers=dampers))
                 # colour: dampers; marker and line style: force position; the Floquet wave a
                 # broad translucent line without markers
-                for pos_k, pos in enumerate(ds["position"].values):
+                for pos_k, pos in enumerate(positions):
                     ax.plot(
-                        ds["band"],
-                        tdr.sel(position=pos),
+                        bands,
+                        tdr[pos_k],
                         marker=MARKERS[pos_k % len(MARKERS)],
                         ms=3.5,
                         color=_colour(k),
@@ -96,7 +104,7 @@ def _floquet(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.
                         label=f"TDR {position_text(str(pos))}, {dampers} dampers",
                     )
                 ax.plot(
-                    ds["band"],
+                    bands,
                     floquet,
                     color=_colour(k),
                     lw=4,
@@ -104,17 +112,15 @@ def _floquet(ds: xr.Dataset, style: PlotStyle = DEFAULT_STYLE) -> tuple[Any, pd.
                     solid_capstyle="round",
                     label=f"principal Floquet wave, {dampers} dampers",
                 )
-                frame = tdr.to_dataframe(name="tdr_db_per_m").reset_index()[
-                    ["position", "band", "tdr_db_per_m"]
-                ]
-                frame = frame.merge(
-                    floquet.to_dataframe(name="floquet_db_per_m").reset_index()[
-                        ["band", "floquet_db_per_m"]
-                    ],
-                    on="band",
-                )
-                frames.append(frame.assign(pad=pad, ballast=ballast, bay=bay, dampers=dampers))
-            _tdr_axes(ax, ds["band"].values)
+                frame = {
+                    "position": np.repeat(positions, bands.size),
+                    "band": np.tile(bands, positions.size),
+                    "tdr_db_per_m": tdr.ravel(),
+                    "floquet_db_per_m": np.tile(floquet, positions.size),
+                }
+                scalars = {"pad": pad, "ballast": ballast, "bay": bay, "dampers": dampers}
+                frames.append(pd.DataFrame({**frame, **scalars}))
+            _tdr_axes(ax, bands)
             _panel_title(ax, n, f"{_pad_label(ds, pad)}, {_ballast_label(ds, ballast)}")
             n += 1
     handles, labels = axes[0, 0].get_legend_handles_labels()
@@ -259,10 +265,13 @@ def _distinct_supports(da: xr.DataArray) -> list[tuple[str, xr.DataArray]]:
     """One ``(label, curves)`` per distinct support of ``da`` (dims ``support_part``,
     ``frequency`` and the grid's), labelled by the grid coordinates that tell them apart."""
     kept: list[tuple[dict, xr.DataArray]] = []
+    values_at = _picker(da)
+    seen: list[np.ndarray] = []
     for sel, _ in _scenario_labels(da, ("support_part", "frequency")):
-        curves = da.sel(**sel)
-        if not any(np.array_equal(curves.values, other.values) for _, other in kept):
-            kept.append((sel, curves))
+        values = values_at(**sel)
+        if not any(np.array_equal(values, other) for other in seen):
+            seen.append(values)
+            kept.append((sel, da.sel(**sel)))
     varying = [d for d in (kept[0][0] if kept else {}) if len({str(s[d]) for s, _ in kept}) > 1]
     out = []
     for sel, curves in kept:

@@ -193,15 +193,50 @@ def _bay_index(ds: xr.Dataset, index: int) -> float:
 
 
 def _tidy(da: xr.DataArray, name: str) -> pd.DataFrame:
-    frame = da.rename(name).to_dataframe().reset_index()
-    keep = [c for c in frame.columns if c in da.dims or c == name]
-    return frame[keep]
+    """``da`` as a tidy table: one column per dim (its coordinate) and ``name`` for the
+    values, one row per element in C order (``da.to_dataframe()`` without the other
+    coordinates, built from the numpy arrays)."""
+    return _tidy_columns(da, {name: da.values})
+
+
+def _tidy_columns(da: xr.DataArray, columns: dict[str, np.ndarray]) -> pd.DataFrame:
+    """A tidy table of ``da``'s dims (their coordinates, or positions where a dim has
+    none) and ``columns``, arrays of ``da``'s shape, flattened in C order."""
+    if da.ndim == 0:
+        return pd.DataFrame({key: [np.asarray(v).item()] for key, v in columns.items()})
+    grids = np.meshgrid(*(da[d].values for d in da.dims), indexing="ij")
+    table: dict[str, Any] = {str(d): g.ravel() for d, g in zip(da.dims, grids, strict=True)}
+    table.update({key: np.asarray(v).ravel() for key, v in columns.items()})
+    return pd.DataFrame(table)
 
 
 def _receptance_frame(da: xr.DataArray) -> pd.DataFrame:
-    mag = _tidy(abs(da), "receptance_magnitude_m_per_n")
-    mag["receptance_phase_deg"] = np.degrees(np.angle(da.values)).ravel()
-    return mag
+    """Tidy table of complex receptances ``da`` [m/N]: magnitude [m/N] and phase [deg]."""
+    values = da.values
+    return _tidy_columns(
+        da,
+        {
+            "receptance_magnitude_m_per_n": np.abs(values),
+            "receptance_phase_deg": np.degrees(np.angle(values)),
+        },
+    )
+
+
+def _picker(da: xr.DataArray) -> Any:
+    """``pick(**labels)``: the numpy values of ``da.sel(**labels)`` (exact labels), by
+    indexing ``da.values``: each dim's labels are looked up once, not at every call (an
+    ``.sel`` builds new indexes each time)."""
+    values = da.values
+    where = {d: {v: i for i, v in enumerate(da[d].values.tolist())} for d in da.dims}
+
+    def pick(**labels: Any) -> np.ndarray:
+        unknown = set(labels) - set(where)
+        if unknown:
+            raise KeyError(f"no dim {', '.join(sorted(unknown))} in {da.name}")
+        index = tuple(where[d][labels[d]] if d in labels else slice(None) for d in da.dims)
+        return np.asarray(values[index])
+
+    return pick
 
 
 def _receptance_axes(ax: Any, ds: xr.Dataset, style: PlotStyle) -> None:
