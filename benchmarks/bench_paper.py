@@ -15,7 +15,14 @@ environment's packages) runs in turn with the working tree, A B A B ..., and the
 taken pair by pair, so that it holds on a machine whose load drifts. The load average is
 printed before and after: quote the medians, and the load with them.
 
-Run:  .venv/bin/python benchmarks/bench_paper.py --runs 3 --vs main
+Python compiles each module it imports; a package installed with ``pip install .`` has its
+bytecode compiled at install, an editable checkout run with ``PYTHONDONTWRITEBYTECODE=1``
+compiles its own modules again at every start (about 0.2 s of the command's start-up).
+``--bytecode yes`` times the command as an installed package runs it: each tree is copied to
+a temporary folder and compiled there (``python -m compileall``; nothing is written into the
+repository); ``--bytecode both`` times both ways, by turns, with a ratio for each.
+
+Run:  .venv/bin/python benchmarks/bench_paper.py --runs 3 --vs main [--bytecode both]
 """
 
 from __future__ import annotations
@@ -24,6 +31,7 @@ import argparse
 import os
 import re
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -43,6 +51,15 @@ def _export(ref: str, into: Path) -> Path:
     ).stdout
     subprocess.run(["tar", "-x", "-C", str(into)], input=archive, check=True)
     return into / "src"
+
+
+def _compiled_copy(src: Path, into: Path) -> Path:
+    """A copy of the source tree ``src`` under ``into`` with its bytecode compiled, as
+    ``pip install .`` leaves an installed package; returns the copy."""
+    copy = into / "src"
+    shutil.copytree(src, copy, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(copy)], check=True)
+    return copy
 
 
 def _one_run(src: Path, out: Path) -> dict[str, float]:
@@ -88,41 +105,63 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=3, help="runs of each revision (default 3)")
     parser.add_argument("--vs", metavar="REF", default=None, help="git revision to compare with")
+    parser.add_argument(
+        "--bytecode",
+        choices=("no", "yes", "both"),
+        default="no",
+        help="run with compiled bytecode, as an installed package (default no; both: each "
+        "tree both ways, by turns)",
+    )
     args = parser.parse_args()
     print(f"load average before: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
+    modes = {"no": [False], "yes": [True], "both": [False, True]}[args.bytecode]
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
-        trees = {"this tree": ROOT / "src"}
+        sources = {"this tree": ROOT / "src"}
         if args.vs:
             (root / "ref").mkdir()
-            trees[args.vs] = _export(args.vs, root / "ref")
-        runs: dict[str, list[dict[str, float]]] = {name: [] for name in trees}
+            sources[args.vs] = _export(args.vs, root / "ref")
+        trees: dict[tuple[str, bool], Path] = {}
+        for compiled in modes:
+            for k, (name, src) in enumerate(sources.items()):
+                if compiled:
+                    (root / f"pyc-{k}").mkdir()
+                    src = _compiled_copy(src, root / f"pyc-{k}")
+                trees[name, compiled] = src
+        runs: dict[tuple[str, bool], list[dict[str, float]]] = {key: [] for key in trees}
         for k in range(args.runs):
-            for name, src in trees.items():  # A B A B ...: pairs under the same load
-                runs[name].append(_one_run(src, root / f"out-{k}-{len(runs[name])}-{name[:4]}"))
+            for key, src in trees.items():  # A B A B ...: pairs under the same load
+                out = root / f"out-{k}-{len(runs)}-{key[0][:4]}-{int(key[1])}"
+                runs[key].append(_one_run(src, out))
     print(f"load average after:  {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     print(
-        f"{'revision':<12} {'wall [s]':>9} {'cpu [s]':>8} {'compute [s]':>12} "
+        f"{'revision':<12} {'bytecode':>8} {'wall [s]':>9} {'cpu [s]':>8} {'compute [s]':>12} "
         f"{'report [s]':>11} {'files':>6}   (medians of {args.runs} runs)"
     )
-    for name, rows in runs.items():
+    for (name, compiled), rows in runs.items():
         print(
-            f"{name:<12} {_median(rows, 'wall'):>9.2f} {_median(rows, 'cpu'):>8.2f} "
-            f"{_median(rows, 'compute'):>12.2f} {_median(rows, 'report'):>11.2f} "
-            f"{_median(rows, 'files'):>6.0f}"
+            f"{name:<12} {'yes' if compiled else 'no':>8} {_median(rows, 'wall'):>9.2f} "
+            f"{_median(rows, 'cpu'):>8.2f} {_median(rows, 'compute'):>12.2f} "
+            f"{_median(rows, 'report'):>11.2f} {_median(rows, 'files'):>6.0f}"
         )
-    mine = runs["this tree"]
-    wall = _median(mine, "wall")
-    print(
-        f"targets: computation <= {TARGET_COMPUTE_S:g} s "
-        f"({'yes' if _median(mine, 'compute') <= TARGET_COMPUTE_S else 'NO'}), whole command "
-        f"<= {TARGET_TOTAL_S:g} s ({'yes' if wall <= TARGET_TOTAL_S else 'NO'})"
-    )
-    if args.vs:
-        other = runs[args.vs]
-        for key in ("wall", "cpu", "report"):
-            ratios = [a[key] / b[key] for a, b in zip(mine, other, strict=True)]
-            print(f"ratio this tree / {args.vs}, {key}: median {statistics.median(ratios):.2f}")
+    for compiled in modes:
+        mine = runs["this tree", compiled]
+        wall = _median(mine, "wall")
+        print(
+            f"targets{' (bytecode)' if compiled else ''}: computation <= "
+            f"{TARGET_COMPUTE_S:g} s "
+            f"({'yes' if _median(mine, 'compute') <= TARGET_COMPUTE_S else 'NO'}), whole "
+            f"command <= {TARGET_TOTAL_S:g} s ({'yes' if wall <= TARGET_TOTAL_S else 'NO'})"
+        )
+        if args.vs:
+            other = runs[args.vs, compiled]
+            for key in ("wall", "cpu", "report"):
+                ratios = [a[key] / b[key] for a, b in zip(mine, other, strict=True)]
+                print(
+                    f"ratio this tree / {args.vs}{', bytecode' if compiled else ''}, {key}: "
+                    f"median {statistics.median(ratios):.2f} "
+                    f"(pairs: {' '.join(f'{r:.2f}' for r in ratios)})"
+                )
 
 
 if __name__ == "__main__":

@@ -172,24 +172,29 @@ def test_bad_scenario_grid_is_rejected() -> None:
         study.StudySettings(outputs=("receptance", "noise"))
 
 
-def test_scenarios_on_the_workers_give_the_serial_report(
-    paper_run: tuple[Path, int, str], tmp_path: Path
+def test_the_serial_fallback_writes_the_same_report(
+    paper_run: tuple[Path, int, str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """Issue 15 item 2: `trackdecay paper` computes the scenarios on its figure workers and
-    in its own process; the report is the one of the study computed serially, byte for byte
-    (study.nc, every table and figure data file, the PNG files, the pages)."""
-    from trackdecay.commands import paper
+    """Issue 15 item 2: `trackdecay paper` computes the study on a forked process while it
+    warms up, then draws on workers forked after it; on one core it forks nothing (any
+    fork fails here), computes and draws in its own process, and writes the same report,
+    byte for byte (study.nc, every table and figure data file, the PNG files, the pages)."""
+    import os
 
     out, status, _ = paper_run
     assert status == 0
-    ds = study.compute_study(
-        study.reference_grid(), study.StudySettings.quick(), progress=False, title=paper.TITLE
-    )
+
+    def no_fork() -> int:
+        raise AssertionError("forked on one core")
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 1)
+    monkeypatch.setattr(os, "fork", no_fork)
     serial = tmp_path / "serial"
-    written = write_report(ds, serial, progress=False, notes=paper.report_notes(ds, True))
-    files = sorted(str(p) for p in out.rglob("*") if p.is_file())
-    assert sorted(str(out / p) for p in written) == files
-    assert any(f.endswith("study.nc") for f in files)
-    assert any(f.endswith(".png") for f in files)
-    for rel in written:
+    assert cli.main(["paper", "--quick", "--no-progress", "-o", str(serial)]) == 0
+    monkeypatch.undo()
+    files = sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(serial) for p in serial.rglob("*") if p.is_file())
+    assert Path("data/study.nc") in files
+    assert any(p.suffix == ".png" for p in files)
+    for rel in files:
         assert (out / rel).read_bytes() == (serial / rel).read_bytes(), rel

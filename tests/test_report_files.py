@@ -4,6 +4,7 @@ bars in a log file. Sources: issue 11 item 11, issue 10 items 8 and 12."""
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 import signal
@@ -300,3 +301,101 @@ def test_a_failed_task_on_the_workers_is_raised_and_the_rest_cancelled() -> None
             dict(workers.map_as_completed(_fails_on_three, list(range(40))))
         found = dict(workers.map_as_completed(_fails_on_three, [0, 1, 2, 4]))
     assert found == {0: 0, 1: 1, 2: 4, 3: 16}
+
+
+def _dataset_of_this_process() -> Any:
+    import xarray as xr
+
+    return xr.Dataset(attrs={"pid": os.getpid()})
+
+
+def _warmed_up_by() -> int | None:
+    from trackdecay.report import workers
+
+    return workers._WARM.get("pid")
+
+
+def _fails_in_compute(pid_file: Path) -> Any:
+    pid_file.write_text(str(os.getpid()))
+    raise ValueError("the study failed")
+
+
+def _computes_for_long(pid_file: Path) -> Any:
+    pid_file.write_text(str(os.getpid()))
+    time.sleep(60)
+    return _dataset_of_this_process()
+
+
+needs_fork = pytest.mark.skipif(
+    not Path("/proc/self/stat").exists() or (os.cpu_count() or 1) < 2,
+    reason="forks figure workers (Linux, two cores)",
+)
+
+
+@needs_fork
+def test_the_study_is_computed_beside_the_warm_up_and_the_workers_inherit_it() -> None:
+    """Issue 15 item 2: compute_for_report computes on another process while this one warms
+    up; figure workers forked afterwards are warm from their parent (they skip their own
+    warm-up); the computing process is gone when it returns."""
+    from trackdecay.report import FigureWorkers, compute_for_report
+
+    ds = compute_for_report(_dataset_of_this_process)
+    assert ds.attrs["pid"] != os.getpid()
+    assert not _alive(ds.attrs["pid"])
+    assert _warmed_up_by() == os.getpid()
+    with FigureWorkers(processes=2) as workers:
+        assert workers.pool is not None
+        warm = {workers.pool.submit(_warmed_up_by).result() for _ in range(4)}
+    assert warm == {os.getpid()}
+
+
+@needs_fork
+def test_an_exception_in_the_computation_is_raised_and_leaves_no_process(
+    tmp_path: Path,
+) -> None:
+    from trackdecay.report import compute_for_report
+
+    pid_file = tmp_path / "pid"
+    with pytest.raises(ValueError, match="the study failed"):
+        compute_for_report(functools.partial(_fails_in_compute, pid_file))
+    child = int(pid_file.read_text())
+    assert child != os.getpid()
+    assert not _alive(child)
+    assert child not in _children(os.getpid())
+
+
+@needs_fork
+def test_an_interrupt_while_warming_up_stops_the_computation_at_once(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ctrl-C (KeyboardInterrupt in this process; the computing process ignores SIGINT)
+    during the warm-up: the computing process is stopped, not waited for."""
+    from trackdecay.report import compute_for_report, workers
+
+    pid_file = tmp_path / "pid"
+
+    def interrupted() -> None:
+        deadline = time.monotonic() + 30
+        while not pid_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(workers, "warm_up", interrupted)
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        compute_for_report(functools.partial(_computes_for_long, pid_file))
+    assert time.monotonic() - start < 20
+    child = int(pid_file.read_text())
+    assert not _alive(child)
+
+
+def test_without_fork_or_a_second_core_the_study_is_computed_here(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from trackdecay.report import FigureWorkers, compute_for_report, workers
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 1)
+    assert not workers.forks_figure_workers()
+    assert compute_for_report(_dataset_of_this_process).attrs["pid"] == os.getpid()
+    with FigureWorkers() as serial:
+        assert serial.pool is None

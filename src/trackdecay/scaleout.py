@@ -80,6 +80,8 @@ AUTO_MIN_SECONDS = 20.0
 PROCESS_MIN_SECONDS = 0.25
 #: How often a forked worker checks that its parent is alive [s].
 PARENT_CHECK_INTERVAL = 0.25
+#: Seconds to wait for a stopped worker process to exit.
+STOP_TIMEOUT = 5.0
 #: Seconds to wait for an existing scheduler to answer.
 CONNECT_TIMEOUT = 30
 #: How to install the optional dependencies.
@@ -250,14 +252,21 @@ class ProcessExecutor(_Closing):
                 self._stop()
 
     def _stop(self) -> None:
-        """Cancel what has not started and end the workers now (a task may take seconds)."""
-        self._pool.shutdown(wait=False, cancel_futures=True)
+        """Cancel what has not started and end the workers now (a task may take seconds).
+
+        The workers are read before the pool is shut down: ``shutdown`` forgets them (so
+        terminating them afterwards would reach none, and a worker in a long task would run
+        it to the end); each is waited for, so that none is left when this returns."""
         terminate = getattr(self._pool, "terminate_workers", None)  # Python >= 3.14
         if terminate is not None:
-            terminate()
+            terminate()  # shuts the pool down too
             return
-        for process in list((getattr(self._pool, "_processes", None) or {}).values()):
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
             process.terminate()
+        for process in processes:
+            process.join(STOP_TIMEOUT)
 
     def close(self) -> None:
         """Wait for the workers to exit."""

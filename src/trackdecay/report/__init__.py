@@ -16,14 +16,14 @@ folder::
 
 Everything is written into a temporary folder beside ``OUT`` and renamed into place at the
 end, so ``OUT`` appears whole or not at all. A non-empty ``OUT`` is only replaced with
-``force=True``. The figures are drawn by two forked worker processes that exit as soon as
-their parent is gone (:class:`FigureWorkers`, in :mod:`trackdecay.report.workers`;
-``trackdecay paper`` starts them before computing the study and computes its scenarios on
-them and in its own process, which would otherwise wait while they warm up), the longest
-figure first; this process writes the
-tables and ``study.nc`` meanwhile. A temporary folder left by a killed run is removed by
-the next run into the same ``OUT`` (:func:`remove_stale_temporaries`), never one of a live
-run.
+``force=True``. The figures are drawn by two worker processes forked once the Dataset
+exists, which inherit it and exit as soon as their parent is gone (:class:`FigureWorkers`,
+in :mod:`trackdecay.report.workers`), the longest figure first; this process writes the
+tables and ``study.nc`` meanwhile. ``trackdecay paper`` computes its study on one forked
+process while its own process warms up for the figures (:func:`compute_for_report`,
+:func:`warm_up`), so that the figure workers start warm. A temporary folder left by a killed
+run is removed by the next run into the same ``OUT`` (:func:`remove_stale_temporaries`),
+never one of a live run.
 """
 
 from __future__ import annotations
@@ -122,8 +122,10 @@ def write_report(
         When the dampers count as raising the TDR in a band (default
         :data:`~trackdecay.report.tables.DEFAULT_THRESHOLD`: +1 dB/m or +25 %).
     workers : FigureWorkers, optional
-        Figure processes started earlier (before computing ``ds``, so that their start-up
-        overlaps the computation); by default two are started here.
+        Figure processes started earlier (they are sent ``ds`` with every figure and do not
+        hold the run folder's lock); by default two are forked here, after the temporary
+        folder and its lock exist: they inherit ``ds`` and the lock, and start warm when
+        this process has warmed up (:func:`warm_up`, :func:`compute_for_report`).
 
     Returns
     -------
@@ -240,11 +242,12 @@ class _RunLock:
 
     The lock is an ``flock`` on an open file: the system drops it when the process dies,
     however it dies (also SIGKILL), so :func:`remove_stale_temporaries` can tell the
-    folders of a dead run from those of a live one. Figure workers forked by
-    :func:`write_report` inherit the open file, so a folder stays locked until they have
-    exited too; workers started earlier (:class:`FigureWorkers`) do not hold it, and exit
-    within :data:`trackdecay.scaleout.PARENT_CHECK_INTERVAL` of their parent (a file they
-    finish meanwhile lands in a folder that the next run removes as stale).
+    folders of a dead run from those of a live one. The figure workers that
+    :func:`write_report` forks itself (the default, and ``trackdecay paper``) inherit the
+    open file, so a folder stays locked until they have exited too; workers started
+    earlier and passed in (``workers=``) do not hold it, and exit within
+    :data:`trackdecay.scaleout.PARENT_CHECK_INTERVAL` of their parent (a file they finish
+    meanwhile lands in a folder that the next run removes as stale).
     """
 
     def __init__(self, folder: Path) -> None:
