@@ -1,8 +1,9 @@
 """Time of each report figure on the reference study (issue 15 item 2): CPU seconds to draw,
 save (PNG) and write its data, in one warmed-up process as a figure worker runs them, and
 the weight the report's table gives it (:data:`trackdecay.report.figures.FIGURES`, the order
-the two figure workers take them in). Also the worker's warm-up and how the figures fall
-on two workers that take the longest first.
+the two figure workers take them in). Also the warm-up (done once, in ``trackdecay paper``'s
+own process while the study is computed: the figure workers forked after it inherit it)
+and how the figures fall on two workers that take the longest first.
 
 The study is computed once (about 2-3 s). Each figure is timed ``--repeat`` times in turn;
 the median is printed. CPU time, not wall time: it holds on a shared machine, and the two
@@ -22,7 +23,7 @@ import time
 from pathlib import Path
 
 from trackdecay import study
-from trackdecay.report import _render_one, _start_worker
+from trackdecay.report import _render_one, warm_up
 from trackdecay.report import figures as figs
 from trackdecay.report.draw import DEFAULT_STYLE
 
@@ -35,8 +36,8 @@ def main() -> None:
     ds = study.compute_study(study.reference_grid(), study.StudySettings(), progress=False)
     payload = pickle.dumps(ds, pickle.HIGHEST_PROTOCOL)
     start = time.process_time()
-    _start_worker(os.getppid())  # (it watches its parent: here the shell)
-    warm_up = time.process_time() - start
+    warm_up()
+    warm_up_cpu = time.process_time() - start
     cpu: dict[int, list[float]] = {}
     with tempfile.TemporaryDirectory() as folder:
         tmp = Path(folder)
@@ -51,7 +52,7 @@ def main() -> None:
     median = {i: statistics.median(times) for i, times in cpu.items()}
     typical = statistics.median(median.values())
     print(f"load average after:  {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
-    print(f"worker warm-up: {warm_up:.2f} s CPU (overlaps the computation in trackdecay paper)")
+    print(f"warm-up: {warm_up_cpu:.2f} s CPU (beside the computation in trackdecay paper)")
     header = f"{'figure':<18} {'cpu [s]':>8} {'relative':>9} {'weight':>7}"
     print(f"{header}   (medians of {args.repeat})")
     for i, seconds in median.items():
@@ -59,15 +60,12 @@ def main() -> None:
         print(f"{spec.name:<18} {seconds:>8.3f} {seconds / typical:>9.2f} {spec.weight:>7.1f}")
     # two workers, each taking the next figure (by weight) as it becomes free
     order = sorted(median, key=lambda i: -figs.FIGURES[i].weight)
-    busy = [warm_up, warm_up]
+    busy = [0.0, 0.0]  # forked warm
     for i in order:
         k = busy.index(min(busy))
         busy[k] += median[i]
     total = sum(median.values())
-    print(
-        f"all figures: {total:.2f} s CPU; on two workers (warm-up included) "
-        f"{busy[0]:.2f} s and {busy[1]:.2f} s"
-    )
+    print(f"all figures: {total:.2f} s CPU; on two workers {busy[0]:.2f} s and {busy[1]:.2f} s")
 
 
 if __name__ == "__main__":
