@@ -19,7 +19,8 @@ import pytest
 import trackdecay as td
 from trackdecay import study
 from trackdecay.progress import ProgressBar
-from trackdecay.report import _RunLock, remove_stale_temporaries, write_report
+from trackdecay.report import _is_locked, _RunLock, remove_stale_temporaries, write_report
+from trackdecay.scaleout import ProcessExecutor, fork_available, stop_signals_held
 
 KILLED_RUN = """
 import sys
@@ -79,6 +80,13 @@ def test_sigkill_leaves_no_worker_and_the_next_run_cleans_up(tmp_path: Path) -> 
     assert not any(_alive(w) for w in workers), "a figure worker outlived its parent"
     left = list(tmp_path.glob(".report.*.tmp"))
     assert left, "the killed run should have left its temporary folder"
+    # the kernel may drop a dead process's lock a moment after it became a zombie (tens of
+    # milliseconds on a loaded machine)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(
+        _is_locked(p.with_name(p.name + ".lock")) for p in left
+    ):
+        time.sleep(0.02)
     assert remove_stale_temporaries(out) == [p.resolve() for p in left]
     assert not list(tmp_path.glob(".report.*"))
 
@@ -399,3 +407,47 @@ def test_without_fork_or_a_second_core_the_study_is_computed_here(
     assert compute_for_report(_dataset_of_this_process).attrs["pid"] == os.getpid()
     with FigureWorkers() as serial:
         assert serial.pool is None
+
+
+def _blocked_signals() -> set[int]:
+    return set(signal.pthread_sigmask(signal.SIG_BLOCK, []))
+
+
+class _Stopped(Exception):
+    pass
+
+
+def _stop_handler(signum: int, frame: object) -> None:
+    raise _Stopped
+
+
+@pytest.mark.skipif(
+    not hasattr(signal, "pthread_sigmask") or not fork_available(), reason="POSIX signals"
+)
+def test_a_stop_signal_during_the_forks_is_raised_after_them() -> None:
+    """A SIGTERM while workers are forked is not lost in the fork's after-handlers (where
+    Python prints and ignores an exception): it is raised when the forks are done, and the
+    workers start with it unblocked (so that stopping them works)."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signal handlers are set in the main thread")
+    previous = signal.signal(signal.SIGTERM, _stop_handler)
+    reached = []
+
+    def held() -> None:
+        with stop_signals_held():
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.05)  # it would have been handled here, were it not held
+            reached.append(True)
+
+    try:
+        with pytest.raises(_Stopped):
+            held()
+        assert reached == [True]
+        with ProcessExecutor(1) as pool:
+            blocked = pool.submit(_blocked_signals).result()
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert not blocked & {signal.SIGINT, signal.SIGTERM}
+    assert not _blocked_signals() & {signal.SIGINT, signal.SIGTERM}

@@ -35,6 +35,7 @@ Dask (``dask[distributed]``) is an optional extra: ``pip install 'trackdecay[das
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import logging
 import os
@@ -155,6 +156,48 @@ def fork_available() -> bool:
     return "fork" in multiprocessing.get_all_start_methods()
 
 
+#: The signals that stop a run (Ctrl-C, ``kill``), held back while processes are forked.
+STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
+
+
+@contextlib.contextmanager
+def stop_signals_held() -> Iterator[None]:
+    """Hold back Ctrl-C and SIGTERM while worker processes are forked; one that arrives
+    meanwhile is raised when the block ends.
+
+    A signal's Python handler runs at the next chance the interpreter gets, and during a
+    ``fork`` that can be inside one of the functions run after it in the parent
+    (``logging`` releasing its lock), where an exception is printed and ignored: the
+    interrupt would be lost and the run go on. Here the signals are blocked in this thread
+    (a worker forked meanwhile starts with them blocked and unblocks them itself:
+    :func:`init_forked_worker`), and one that another thread receives is only noted by a
+    handler that raises nothing, then raised again at the end. Nothing is held outside the
+    main thread (Python runs signal handlers there only).
+    """
+    if threading.current_thread() is not threading.main_thread() or not hasattr(
+        signal, "pthread_sigmask"
+    ):
+        yield
+        return
+    caught: list[int] = []
+
+    def note(signum: int, frame: object) -> None:
+        caught.append(signum)
+
+    handlers = {number: signal.signal(number, note) for number in STOP_SIGNALS}
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        try:
+            for number, handler in handlers.items():
+                signal.signal(number, handler)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a blocked one arrives now
+        for signum in dict.fromkeys(caught):
+            signal.raise_signal(signum)
+
+
 def init_forked_worker(parent: int) -> None:
     """Initializer of a forked worker: no BLAS threads of its own (one process per core),
     Ctrl-C and SIGTERM left to the parent (which stops the workers), and an exit within
@@ -172,6 +215,8 @@ def init_forked_worker(parent: int) -> None:
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):  # held back at the fork
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
     threadpool_limits(1)
 
     def watch() -> None:
@@ -219,7 +264,7 @@ class ProcessExecutor(_Closing):
         other work (import xarray) while they compute."""
         if not items:
             return iter(())
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), stop_signals_held():
             # Python >= 3.12 warns about fork() in a process with threads (a progress bar's
             # monitor): the workers only compute, they take no lock of those threads
             warnings.simplefilter("ignore", DeprecationWarning)
@@ -234,7 +279,7 @@ class ProcessExecutor(_Closing):
         ready to draw); leaving the ``with`` block by an exception (or Ctrl-C, SIGTERM)
         stops the worker at once, as for :meth:`map_as_completed`.
         """
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), stop_signals_held():
             # as in map_as_completed: the fork may happen here
             warnings.simplefilter("ignore", DeprecationWarning)
             return self._pool.submit(function, *args, **kwargs)

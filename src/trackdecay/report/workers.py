@@ -19,7 +19,12 @@ import xarray as xr
 
 from trackdecay.io import write_csv
 from trackdecay.report.style import PlotStyle
-from trackdecay.scaleout import ProcessExecutor, fork_available, init_forked_worker
+from trackdecay.scaleout import (
+    ProcessExecutor,
+    fork_available,
+    init_forked_worker,
+    stop_signals_held,
+)
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -159,9 +164,9 @@ class FigureWorkers:
             # xarray looks for dask's array type (importing dask.array, 0.5 s) once per
             # process: here, once for all, and this process would do it when computing
             xr.DataArray(np.zeros(1))
-            with warnings.catch_warnings():
+            with warnings.catch_warnings(), stop_signals_held():
                 # Python >= 3.12 warns about fork() in a threaded process; the workers only
-                # draw figures, which is safe
+                # draw figures, which is safe. Ctrl-C and SIGTERM wait for the forks' end.
                 warnings.simplefilter("ignore", DeprecationWarning)
                 self.pool = ProcessPoolExecutor(
                     self.processes,
