@@ -27,7 +27,6 @@ off before it is parsed. Every problem raises :class:`~trackdecay.errors.UserErr
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -42,9 +41,11 @@ from trackdecay.calibration.data import QUANTITIES, Data, DecayRateData, Frequen
 from trackdecay.calibration.predict import DECAY_MODELS, Accuracy
 from trackdecay.calibration.residuals import spectrum_weight
 from trackdecay.calibration.settings import FitSettings
+from trackdecay.config.positions import parse_position
+from trackdecay.config.quantities import check_keys
 from trackdecay.errors import UserError
 from trackdecay.model import Track
-from trackdecay.response import NAMED_POSITIONS, Position
+from trackdecay.response import Position
 
 FIT_KEYS = (
     "free",
@@ -96,14 +97,6 @@ class FitOptions:
     measurements: dict[str, Mapping[str, Any]] = field(default_factory=dict)
 
 
-def _keys(table: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
-    for key in table:
-        if key not in allowed:
-            close = difflib.get_close_matches(str(key), list(allowed), n=1, cutoff=0.6)
-            guess = f"did you mean {close[0]!r}? " if close else ""
-            raise UserError(f"unknown key {where}.{key}; {guess}accepted: {', '.join(allowed)}")
-
-
 def _bool(value: object, where: str) -> bool:
     if not isinstance(value, bool):
         raise UserError(f"{where} = {value!r} must be true or false")
@@ -139,7 +132,7 @@ def _integer(value: object, where: str, low: int = 1) -> int:
 def _settings(table: object, where: str) -> FitSettings:
     if not isinstance(table, Mapping):
         raise UserError(f"{where} must be a table")
-    _keys(table, SETTINGS_KEYS, where)
+    check_keys(table, SETTINGS_KEYS, where)
     base = FitSettings()
     numbers = {
         k: _integer(v, f"{where}.{k}", 2 if k in ("popsize", "local_evaluations") else 1)
@@ -184,16 +177,6 @@ def _frequency_pair(pair: object, where: str) -> tuple[float, float]:
     return low, high
 
 
-def _position(value: object, where: str) -> Position:
-    if value in NAMED_POSITIONS:
-        return value
-    kind = config.Kind("m", "distance from a support", '"136 mm"', -math.inf)
-    try:
-        return config.parse_quantity(value, where, kind)
-    except UserError as exc:
-        raise UserError(f"{exc}, or {', '.join(map(repr, NAMED_POSITIONS))}") from None
-
-
 def parse_fit_table(table: object, source: str = "") -> FitOptions:
     """The options of a ``[fit]`` table (module docstring); raises UserError."""
     prefix = f"{source}: " if source else ""
@@ -206,7 +189,7 @@ def parse_fit_table(table: object, source: str = "") -> FitOptions:
 def _parse_fit(table: object) -> FitOptions:
     if not isinstance(table, Mapping):
         raise UserError("fit must be a table ([fit])")
-    _keys(table, FIT_KEYS, "fit")
+    check_keys(table, FIT_KEYS, "fit")
     out = FitOptions()
     if "free" in table:
         out.free = _names(table["free"], "fit.free")
@@ -233,7 +216,7 @@ def _parse_fit(table: object) -> FitOptions:
         if key in table:
             setattr(out, key, _bool(table[key], f"fit.{key}"))
     if "position" in table:
-        out.position = _position(table["position"], "fit.position")
+        out.position = parse_position(table["position"], "fit.position")
     if "quantity" in table:
         if table["quantity"] not in QUANTITIES:
             raise UserError(
@@ -248,7 +231,7 @@ def _parse_fit(table: object) -> FitOptions:
         weights = table["weights"]
         if not isinstance(weights, Mapping):
             raise UserError("fit.weights must be a table such as { tdr = 1.0, receptance = 0.5 }")
-        _keys(weights, WEIGHT_KEYS, "fit.weights")
+        check_keys(weights, WEIGHT_KEYS, "fit.weights")
         for key, value in weights.items():
             w = config.parse_quantity(
                 value, f"fit.weights.{key}", config.Kind("", "weight", "1.0", 0.0, math.inf, False)
@@ -263,7 +246,7 @@ def _parse_fit(table: object) -> FitOptions:
         for label, override in given.items():
             if not isinstance(override, Mapping):
                 raise UserError(f"fit.measurements.{label} must be a table of [track] keys")
-            _keys(override, config.TRACK_KEYS, f"fit.measurements.{label}")
+            check_keys(override, config.TRACK_KEYS, f"fit.measurements.{label}")
             out.measurements[str(label)] = override
     return out
 

@@ -8,13 +8,12 @@ to plain data.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from functools import cache
 from typing import Any
 
-from trackdecay.bands import NOMINAL
 from trackdecay.config.grid import Scenario
+from trackdecay.config.positions import parse_positions
 from trackdecay.config.quantities import (
     FREQUENCY,
     LENGTH,
@@ -23,6 +22,7 @@ from trackdecay.config.quantities import (
     as_string,
     as_table,
     check_keys,
+    nominal_band,
     parse_quantity,
     shown,
 )
@@ -38,7 +38,6 @@ from trackdecay.study.settings import (
     MAX_WAVE_HALF_LENGTH,
     MIN_FEATURE_FREQUENCIES,
     MIN_FREQUENCIES,
-    NAMED_POSITIONS,
     OUTPUTS,
     StudySettings,
     position_label,
@@ -109,56 +108,18 @@ def _frequency_range(
     return low, high, step
 
 
-def _position(item: object, where: str) -> str:
-    """A named position, or a distance from a support (number in m or a length string)."""
-    if isinstance(item, str) and item in NAMED_POSITIONS:
-        return item
-    named = " or ".join(map(repr, NAMED_POSITIONS))
-    if isinstance(item, str) and not any(ch.isdigit() for ch in item):
-        try:
-            as_string(item, where, NAMED_POSITIONS)  # raises with "did you mean"
-        except UserError as exc:
-            raise UserError(f'{exc}, or a distance from a support such as "136 mm"') from None
-    try:
-        distance = parse_quantity(
-            item, where, Kind("m", "distance from a support", '"136 mm"', -math.inf)
-        )
-    except UserError as exc:
-        raise UserError(f"{exc}, or {named}") from None
-    return position_label(distance)
-
-
 def _positions(value: object, where: str) -> tuple[str, ...]:
-    items = value if isinstance(value, list) else [value]
-    if not items:
-        raise UserError(
-            f"{where} is empty; accepted: {', '.join(map(repr, NAMED_POSITIONS))} or a "
-            'distance from a support such as "136 mm"'
-        )
-    out = tuple(_position(item, f"{where}[{j}]") for j, item in enumerate(items))
-    if len(set(out)) != len(out):
-        raise UserError(
-            f"{where} = {value!r} repeats a position; give each of "
-            f'{", ".join(map(repr, NAMED_POSITIONS))} or a distance from a support ("136 mm") '
-            "once"
-        )
-    return out
+    """The positions as :class:`StudySettings` holds them: names, and distances as labels."""
+    return tuple(
+        p if isinstance(p, str) else position_label(p) for p in parse_positions(value, where)
+    )
 
 
 def _tdr(value: object, where: str) -> tuple[tuple[float, float], int, float]:
     table = as_table(value, where, 'a table {min = "100 Hz", max = "2000 Hz"}')
     check_keys(table, ["min", "max", "points_per_band", "extent_bays"], where)
     merged = {**study_defaults()["tdr"], **table}
-    out = []
-    for key in ("min", "max"):
-        f = parse_quantity(merged[key], f"{where}.{key}", FREQUENCY)
-        nominal = min(NOMINAL, key=lambda n: abs(n - f))
-        if abs(nominal - f) > 1e-9 * nominal:
-            raise UserError(
-                f"{where}.{key} = {shown(merged[key])} is not a nominal one-third-octave band "
-                f"centre; accepted: {', '.join(f'{n:g}' for n in NOMINAL)} Hz"
-            )
-        out.append(float(nominal))
+    out = [nominal_band(merged[key], f"{where}.{key}") for key in ("min", "max")]
     if out[1] < out[0]:
         raise UserError(
             f"{where}.max = {shown(merged['max'])} is below {where}.min = {shown(merged['min'])}"
@@ -266,12 +227,13 @@ def parse_study(
         )
     tdr_bands, points, extent = _tdr(merged["tdr"], "study.tdr")
     wave_frequencies, free, half = _waves(merged["waves"], "study.waves")
+    positions = _positions(merged["positions"], "study.positions")
     try:
         settings = StudySettings(
             frequency=(low, high, step),
             band_min=tdr_bands[0],
             band_max=tdr_bands[1],
-            positions=_positions(merged["positions"], "study.positions"),
+            positions=positions,
             points_per_band=points,
             partition_extent_bays=extent,
             method=None if method == "auto" else method,  # type: ignore[arg-type]
