@@ -184,13 +184,17 @@ def stop_signals_held() -> Iterator[None]:
     def note(signum: int, frame: object) -> None:
         caught.append(signum)
 
-    handlers = {number: signal.signal(number, note) for number in STOP_SIGNALS}
+    handlers = {number: signal.getsignal(number) for number in STOP_SIGNALS}
+    # a handler not set from Python (None) could not be put back: those are left in place
+    swapped = {n: h for n, h in handlers.items() if h is not None}
+    for number in swapped:
+        signal.signal(number, note)
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
     try:
         yield
     finally:
         try:
-            for number, handler in handlers.items():
+            for number, handler in swapped.items():
                 signal.signal(number, handler)
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a blocked one arrives now

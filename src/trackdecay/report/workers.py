@@ -7,6 +7,7 @@ drawing of one figure into the report's temporary folder (layer 3; part of
 
 from __future__ import annotations
 
+import gc
 import os
 import secrets
 import warnings
@@ -168,13 +169,20 @@ class FigureWorkers:
                 # Python >= 3.12 warns about fork() in a threaded process; the workers only
                 # draw figures, which is safe. Ctrl-C and SIGTERM wait for the forks' end.
                 warnings.simplefilter("ignore", DeprecationWarning)
-                self.pool = ProcessPoolExecutor(
-                    self.processes,
-                    mp_context=mp.get_context("fork"),
-                    initializer=_start_worker,
-                    initargs=(os.getpid(),),
-                )
-                self.pool.submit(_ready)  # forks them all now (a fork pool starts at once)
+                # this process's objects out of the workers' garbage collections: a
+                # collection there would write into every page they share with this one
+                # (copy on write; measured: 0.7 s of the workers' CPU in trackdecay paper)
+                gc.freeze()
+                try:
+                    self.pool = ProcessPoolExecutor(
+                        self.processes,
+                        mp_context=mp.get_context("fork"),
+                        initializer=_start_worker,
+                        initargs=(os.getpid(),),
+                    )
+                    self.pool.submit(_ready)  # forks them all now (a fork pool starts at once)
+                finally:
+                    gc.unfreeze()  # here they are collected as before
         #: where :meth:`map_as_completed` runs tasks (:class:`trackdecay.scaleout.Executor`)
         self.description = (
             f"{self.processes} figure processes" if self.pool is not None else "serial"
