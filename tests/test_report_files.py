@@ -205,8 +205,8 @@ def test_run_command_with_stderr_in_a_file_writes_no_bar(tmp_path: Path) -> None
 
 
 def test_workers_started_before_the_study_write_the_same_report(tmp_path: Path) -> None:
-    """Issue 15 item 2: figure workers started before the Dataset exists (as trackdecay
-    paper starts them, to overlap their start-up with the computation) are sent it and
+    """Issue 15 item 2: figure workers started before the Dataset exists (by a caller, to
+    overlap their start-up with its computation) are sent it and
     write the same files, byte for byte, as the workers write_report forks itself; they exit
     when closed."""
     from trackdecay.report import FigureWorkers
