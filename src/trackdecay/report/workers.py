@@ -114,7 +114,7 @@ def compute_for_report(compute: Callable[[], xr.Dataset]) -> xr.Dataset:
     ----------
     compute : callable
         ``compute() -> xarray.Dataset``; sent to the forked process, so picklable (a
-        module-level function or a :func:`functools.partial` of one). A progress bar it
+        module-level function or a ``functools.partial`` of one). A progress bar it
         draws is drawn by that process on the same stderr.
 
     Returns
