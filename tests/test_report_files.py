@@ -4,6 +4,7 @@ bars in a log file. Sources: issue 11 item 11, issue 10 items 8 and 12."""
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 import signal
@@ -18,7 +19,8 @@ import pytest
 import trackdecay as td
 from trackdecay import study
 from trackdecay.progress import ProgressBar
-from trackdecay.report import _RunLock, remove_stale_temporaries, write_report
+from trackdecay.report import _is_locked, _RunLock, remove_stale_temporaries, write_report
+from trackdecay.scaleout import ProcessExecutor, fork_available, stop_signals_held
 
 KILLED_RUN = """
 import sys
@@ -78,6 +80,13 @@ def test_sigkill_leaves_no_worker_and_the_next_run_cleans_up(tmp_path: Path) -> 
     assert not any(_alive(w) for w in workers), "a figure worker outlived its parent"
     left = list(tmp_path.glob(".report.*.tmp"))
     assert left, "the killed run should have left its temporary folder"
+    # the kernel may drop a dead process's lock a moment after it became a zombie (tens of
+    # milliseconds on a loaded machine)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(
+        _is_locked(p.with_name(p.name + ".lock")) for p in left
+    ):
+        time.sleep(0.02)
     assert remove_stale_temporaries(out) == [p.resolve() for p in left]
     assert not list(tmp_path.glob(".report.*"))
 
@@ -196,8 +205,8 @@ def test_run_command_with_stderr_in_a_file_writes_no_bar(tmp_path: Path) -> None
 
 
 def test_workers_started_before_the_study_write_the_same_report(tmp_path: Path) -> None:
-    """Issue 15 item 2: figure workers started before the Dataset exists (as trackdecay
-    paper starts them, to overlap their start-up with the computation) are sent it and
+    """Issue 15 item 2: figure workers started before the Dataset exists (by a caller, to
+    overlap their start-up with its computation) are sent it and
     write the same files, byte for byte, as the workers write_report forks itself; they exit
     when closed."""
     from trackdecay.report import FigureWorkers
@@ -300,3 +309,145 @@ def test_a_failed_task_on_the_workers_is_raised_and_the_rest_cancelled() -> None
             dict(workers.map_as_completed(_fails_on_three, list(range(40))))
         found = dict(workers.map_as_completed(_fails_on_three, [0, 1, 2, 4]))
     assert found == {0: 0, 1: 1, 2: 4, 3: 16}
+
+
+def _dataset_of_this_process() -> Any:
+    import xarray as xr
+
+    return xr.Dataset(attrs={"pid": os.getpid()})
+
+
+def _warmed_up_by() -> int | None:
+    from trackdecay.report import workers
+
+    return workers._WARM.get("pid")
+
+
+def _fails_in_compute(pid_file: Path) -> Any:
+    pid_file.write_text(str(os.getpid()))
+    raise ValueError("the study failed")
+
+
+def _computes_for_long(pid_file: Path) -> Any:
+    pid_file.write_text(str(os.getpid()))
+    time.sleep(60)
+    return _dataset_of_this_process()
+
+
+needs_fork = pytest.mark.skipif(
+    not Path("/proc/self/stat").exists() or (os.cpu_count() or 1) < 2,
+    reason="forks figure workers (Linux, two cores)",
+)
+
+
+@needs_fork
+def test_the_study_is_computed_beside_the_warm_up_and_the_workers_inherit_it() -> None:
+    """Issue 15 item 2: compute_for_report computes on another process while this one warms
+    up; figure workers forked afterwards are warm from their parent (they skip their own
+    warm-up); the computing process is gone when it returns."""
+    from trackdecay.report import FigureWorkers, compute_for_report
+
+    ds = compute_for_report(_dataset_of_this_process)
+    assert ds.attrs["pid"] != os.getpid()
+    assert not _alive(ds.attrs["pid"])
+    assert _warmed_up_by() == os.getpid()
+    with FigureWorkers(processes=2) as workers:
+        assert workers.pool is not None
+        warm = {workers.pool.submit(_warmed_up_by).result() for _ in range(4)}
+    assert warm == {os.getpid()}
+
+
+@needs_fork
+def test_an_exception_in_the_computation_is_raised_and_leaves_no_process(
+    tmp_path: Path,
+) -> None:
+    from trackdecay.report import compute_for_report
+
+    pid_file = tmp_path / "pid"
+    with pytest.raises(ValueError, match="the study failed"):
+        compute_for_report(functools.partial(_fails_in_compute, pid_file))
+    child = int(pid_file.read_text())
+    assert child != os.getpid()
+    assert not _alive(child)
+    assert child not in _children(os.getpid())
+
+
+@needs_fork
+def test_an_interrupt_while_warming_up_stops_the_computation_at_once(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ctrl-C (KeyboardInterrupt in this process; the computing process ignores SIGINT)
+    during the warm-up: the computing process is stopped, not waited for."""
+    from trackdecay.report import compute_for_report, workers
+
+    pid_file = tmp_path / "pid"
+
+    def interrupted() -> None:
+        deadline = time.monotonic() + 30
+        while not pid_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(workers, "warm_up", interrupted)
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        compute_for_report(functools.partial(_computes_for_long, pid_file))
+    assert time.monotonic() - start < 20
+    child = int(pid_file.read_text())
+    assert not _alive(child)
+
+
+def test_without_fork_or_a_second_core_the_study_is_computed_here(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from trackdecay.report import FigureWorkers, compute_for_report, workers
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 1)
+    assert not workers.forks_figure_workers()
+    assert compute_for_report(_dataset_of_this_process).attrs["pid"] == os.getpid()
+    with FigureWorkers() as serial:
+        assert serial.pool is None
+
+
+def _blocked_signals() -> set[int]:
+    return set(signal.pthread_sigmask(signal.SIG_BLOCK, []))
+
+
+class _Stopped(Exception):
+    pass
+
+
+def _stop_handler(signum: int, frame: object) -> None:
+    raise _Stopped
+
+
+@pytest.mark.skipif(
+    not hasattr(signal, "pthread_sigmask") or not fork_available(), reason="POSIX signals"
+)
+def test_a_stop_signal_during_the_forks_is_raised_after_them() -> None:
+    """A SIGTERM while workers are forked is not lost in the fork's after-handlers (where
+    Python prints and ignores an exception): it is raised when the forks are done, and the
+    workers start with it unblocked (so that stopping them works)."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signal handlers are set in the main thread")
+    previous = signal.signal(signal.SIGTERM, _stop_handler)
+    reached = []
+
+    def held() -> None:
+        with stop_signals_held():
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.05)  # it would have been handled here, were it not held
+            reached.append(True)
+
+    try:
+        with pytest.raises(_Stopped):
+            held()
+        assert reached == [True]
+        with ProcessExecutor(1) as pool:
+            blocked = pool.submit(_blocked_signals).result()
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert not blocked & {signal.SIGINT, signal.SIGTERM}
+    assert not _blocked_signals() & {signal.SIGINT, signal.SIGTERM}

@@ -35,6 +35,7 @@ Dask (``dask[distributed]``) is an optional extra: ``pip install 'trackdecay[das
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import logging
 import os
@@ -44,9 +45,12 @@ import time
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from types import TracebackType
-from typing import Any, Literal, Protocol, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, Protocol, TypeVar
 
 from trackdecay.errors import UserError
+
+if TYPE_CHECKING:
+    from concurrent.futures import Future
 
 __all__ = [
     "AUTO_MIN_SECONDS",
@@ -77,6 +81,8 @@ AUTO_MIN_SECONDS = 20.0
 PROCESS_MIN_SECONDS = 0.25
 #: How often a forked worker checks that its parent is alive [s].
 PARENT_CHECK_INTERVAL = 0.25
+#: Seconds to wait for a stopped worker process to exit.
+STOP_TIMEOUT = 5.0
 #: Seconds to wait for an existing scheduler to answer.
 CONNECT_TIMEOUT = 30
 #: How to install the optional dependencies.
@@ -150,6 +156,52 @@ def fork_available() -> bool:
     return "fork" in multiprocessing.get_all_start_methods()
 
 
+#: The signals that stop a run (Ctrl-C, ``kill``), held back while processes are forked.
+STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
+
+
+@contextlib.contextmanager
+def stop_signals_held() -> Iterator[None]:
+    """Hold back Ctrl-C and SIGTERM while worker processes are forked; one that arrives
+    meanwhile is raised when the block ends.
+
+    A signal's Python handler runs at the next chance the interpreter gets, and during a
+    ``fork`` that can be inside one of the functions run after it in the parent
+    (``logging`` releasing its lock), where an exception is printed and ignored: the
+    interrupt would be lost and the run go on. Here the signals are blocked in this thread
+    (a worker forked meanwhile starts with them blocked and unblocks them itself:
+    :func:`init_forked_worker`), and one that another thread receives is only noted by a
+    handler that raises nothing, then raised again at the end. Nothing is held outside the
+    main thread (Python runs signal handlers there only).
+    """
+    if threading.current_thread() is not threading.main_thread() or not hasattr(
+        signal, "pthread_sigmask"
+    ):
+        yield
+        return
+    caught: list[int] = []
+
+    def note(signum: int, frame: object) -> None:
+        caught.append(signum)
+
+    handlers = {number: signal.getsignal(number) for number in STOP_SIGNALS}
+    # a handler not set from Python (None) could not be put back: those are left in place
+    swapped = {n: h for n, h in handlers.items() if h is not None}
+    for number in swapped:
+        signal.signal(number, note)
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        try:
+            for number, handler in swapped.items():
+                signal.signal(number, handler)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a blocked one arrives now
+        for signum in dict.fromkeys(caught):
+            signal.raise_signal(signum)
+
+
 def init_forked_worker(parent: int) -> None:
     """Initializer of a forked worker: no BLAS threads of its own (one process per core),
     Ctrl-C and SIGTERM left to the parent (which stops the workers), and an exit within
@@ -167,6 +219,8 @@ def init_forked_worker(parent: int) -> None:
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):  # held back at the fork
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
     threadpool_limits(1)
 
     def watch() -> None:
@@ -214,12 +268,25 @@ class ProcessExecutor(_Closing):
         other work (import xarray) while they compute."""
         if not items:
             return iter(())
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), stop_signals_held():
             # Python >= 3.12 warns about fork() in a process with threads (a progress bar's
             # monitor): the workers only compute, they take no lock of those threads
             warnings.simplefilter("ignore", DeprecationWarning)
             futures = {self._pool.submit(function, item): i for i, item in enumerate(items)}
         return self._as_completed(futures)
+
+    def submit(self, function: Callable[..., R], *args: Any, **kwargs: Any) -> Future[R]:
+        """``function(*args, **kwargs)`` on a worker, started now; its future.
+
+        For one long task that this process waits for after doing something else
+        meanwhile (``trackdecay paper`` computes the study on one worker while it gets
+        ready to draw); leaving the ``with`` block by an exception (or Ctrl-C, SIGTERM)
+        stops the worker at once, as for :meth:`map_as_completed`.
+        """
+        with warnings.catch_warnings(), stop_signals_held():
+            # as in map_as_completed: the fork may happen here
+            warnings.simplefilter("ignore", DeprecationWarning)
+            return self._pool.submit(function, *args, **kwargs)
 
     def _as_completed(self, futures: dict[Any, int]) -> Iterator[tuple[int, Any]]:
         from concurrent.futures import as_completed
@@ -234,14 +301,21 @@ class ProcessExecutor(_Closing):
                 self._stop()
 
     def _stop(self) -> None:
-        """Cancel what has not started and end the workers now (a task may take seconds)."""
-        self._pool.shutdown(wait=False, cancel_futures=True)
+        """Cancel what has not started and end the workers now (a task may take seconds).
+
+        The workers are read before the pool is shut down: ``shutdown`` forgets them (so
+        terminating them afterwards would reach none, and a worker in a long task would run
+        it to the end); each is waited for, so that none is left when this returns."""
         terminate = getattr(self._pool, "terminate_workers", None)  # Python >= 3.14
         if terminate is not None:
-            terminate()
+            terminate()  # shuts the pool down too
             return
-        for process in list((getattr(self._pool, "_processes", None) or {}).values()):
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
             process.terminate()
+        for process in processes:
+            process.join(STOP_TIMEOUT)
 
     def close(self) -> None:
         """Wait for the workers to exit."""
