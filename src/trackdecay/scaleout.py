@@ -202,6 +202,17 @@ def stop_signals_held() -> Iterator[None]:
             signal.raise_signal(signum)
 
 
+@contextlib.contextmanager
+def forking() -> Iterator[None]:
+    """The block in which this process forks worker processes: Ctrl-C and SIGTERM held
+    back (:func:`stop_signals_held`) and Python's warning about ``fork()`` in a process
+    with threads (Python >= 3.12; the threads are a progress bar's monitor, whose locks the
+    workers never take) silenced."""
+    with warnings.catch_warnings(), stop_signals_held():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        yield
+
+
 def init_forked_worker(parent: int) -> None:
     """Initializer of a forked worker: no BLAS threads of its own (one process per core),
     Ctrl-C and SIGTERM left to the parent (which stops the workers), and an exit within
@@ -268,10 +279,7 @@ class ProcessExecutor(_Closing):
         other work (import xarray) while they compute."""
         if not items:
             return iter(())
-        with warnings.catch_warnings(), stop_signals_held():
-            # Python >= 3.12 warns about fork() in a process with threads (a progress bar's
-            # monitor): the workers only compute, they take no lock of those threads
-            warnings.simplefilter("ignore", DeprecationWarning)
+        with forking():  # the workers are forked at the first submit
             futures = {self._pool.submit(function, item): i for i, item in enumerate(items)}
         return self._as_completed(futures)
 
@@ -283,9 +291,7 @@ class ProcessExecutor(_Closing):
         ready to draw); leaving the ``with`` block by an exception (or Ctrl-C, SIGTERM)
         stops the worker at once, as for :meth:`map_as_completed`.
         """
-        with warnings.catch_warnings(), stop_signals_held():
-            # as in map_as_completed: the fork may happen here
-            warnings.simplefilter("ignore", DeprecationWarning)
+        with forking():  # as in map_as_completed: the fork may happen here
             return self._pool.submit(function, *args, **kwargs)
 
     def _as_completed(self, futures: dict[Any, int]) -> Iterator[tuple[int, Any]]:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import gc
 import os
 import secrets
-import warnings
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
@@ -20,12 +19,7 @@ import xarray as xr
 
 from trackdecay.io import write_csv
 from trackdecay.report.style import PlotStyle
-from trackdecay.scaleout import (
-    ProcessExecutor,
-    fork_available,
-    init_forked_worker,
-    stop_signals_held,
-)
+from trackdecay.scaleout import ProcessExecutor, fork_available, forking, init_forked_worker
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -90,7 +84,12 @@ def _ready() -> int:
 def forks_figure_workers() -> bool:
     """Whether :class:`FigureWorkers` (by default) draws on forked processes: the system
     can fork and has more than one core."""
-    return min(FIGURE_WORKERS, os.cpu_count() or 1) > 1 and fork_available()
+    return _default_processes() > 1 and fork_available()
+
+
+def _default_processes() -> int:
+    """:data:`FIGURE_WORKERS`, at most the number of cores."""
+    return min(FIGURE_WORKERS, os.cpu_count() or 1)
 
 
 def compute_for_report(compute: Callable[[], xr.Dataset]) -> xr.Dataset:
@@ -156,8 +155,7 @@ class FigureWorkers:
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
 
-        cores = os.cpu_count() or 1
-        self.processes = min(FIGURE_WORKERS, cores) if processes is None else int(processes)
+        self.processes = _default_processes() if processes is None else int(processes)
         #: the token of the report whose Dataset the workers inherited (forked meanwhile)
         self.inherited = _SHARED.get("token")
         self.pool: Any = None
@@ -165,10 +163,7 @@ class FigureWorkers:
             # xarray looks for dask's array type (importing dask.array, 0.5 s) once per
             # process: here, once for all, and this process would do it when computing
             xr.DataArray(np.zeros(1))
-            with warnings.catch_warnings(), stop_signals_held():
-                # Python >= 3.12 warns about fork() in a threaded process; the workers only
-                # draw figures, which is safe. Ctrl-C and SIGTERM wait for the forks' end.
-                warnings.simplefilter("ignore", DeprecationWarning)
+            with forking():
                 # this process's objects out of the workers' garbage collections: a
                 # collection there would write into every page they share with this one
                 # (copy on write; measured: 0.7 s of the workers' CPU in trackdecay paper)
