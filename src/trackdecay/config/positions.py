@@ -34,7 +34,7 @@ from trackdecay import units
 from trackdecay.config.quantities import shown
 from trackdecay.errors import UserError
 from trackdecay.positions import NAMED_POSITIONS, POSITION_LIMIT
-from trackdecay.study.settings import position_label
+from trackdecay.study.settings import coordinate_label
 
 if TYPE_CHECKING:
     from trackdecay.response import Position
@@ -173,7 +173,7 @@ def parse_positions(value: object, where: str, most: int | None = None) -> tuple
     )
     seen: dict[str, int] = {}
     for j, position in enumerate(out):
-        label = position if isinstance(position, str) else position_label(position)
+        label = coordinate_label(position)
         if label in seen:
             i = seen[label]
             raise UserError(

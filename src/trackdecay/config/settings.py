@@ -40,7 +40,7 @@ from trackdecay.study.settings import (
     MIN_FREQUENCIES,
     OUTPUTS,
     StudySettings,
-    position_label,
+    coordinate_label,
     sweep_size,
 )
 
@@ -110,9 +110,7 @@ def _frequency_range(
 
 def _positions(value: object, where: str) -> tuple[str, ...]:
     """The positions as :class:`StudySettings` holds them: names, and distances as labels."""
-    return tuple(
-        p if isinstance(p, str) else position_label(p) for p in parse_positions(value, where)
-    )
+    return tuple(coordinate_label(p) for p in parse_positions(value, where))
 
 
 def _tdr(value: object, where: str) -> tuple[tuple[float, float], int, float]:

@@ -54,6 +54,7 @@ __all__ = [
     "RandomSettings",
     "StudySettings",
     "as_position",
+    "coordinate_label",
     "frequency_sweep",
     "position_from_label",
     "position_label",
@@ -160,6 +161,12 @@ def position_from_label(label: str) -> float | None:
     except ValueError:
         return None
     return value if np.isfinite(value) else None
+
+
+def coordinate_label(position: Position) -> str:
+    """The coordinate label of a position, the inverse of :func:`as_position`: a name as it
+    is, a distance from a support [m] as its :func:`position_label`."""
+    return position if isinstance(position, str) else position_label(position)
 
 
 def as_position(label: str) -> Position:
