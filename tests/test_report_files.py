@@ -116,8 +116,8 @@ def test_a_live_runs_temporaries_are_left_alone(tmp_path: Path) -> None:
     assert live.is_dir()
 
 
-@pytest.fixture(scope="module")
-def small_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def _dampers_study(outputs: tuple[str, ...]) -> Any:
+    """A small coarse study of the reference track without and with dampers."""
     grid = study.ScenarioGrid.from_function(
         {"dampers": ("without", "with")},
         lambda dampers: td.reference_track(dampers=dampers == "with"),
@@ -128,9 +128,14 @@ def small_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
         band_max=1000.0,
         partition_extent_bays=8,
         points_per_band=2,
-        outputs=("receptance", "tdr", "main_frequencies"),
+        outputs=outputs,
     )
-    ds = study.compute_study(grid, settings, progress=False)
+    return study.compute_study(grid, settings, progress=False)
+
+
+@pytest.fixture(scope="module")
+def small_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    ds = _dampers_study(("receptance", "tdr", "main_frequencies"))
     out = tmp_path_factory.mktemp("nav") / "report"
     write_report(ds, out, progress=False)
     return out
@@ -215,19 +220,7 @@ def test_workers_started_before_the_study_write_the_same_report(tmp_path: Path) 
         assert workers.pool is not None
         pids = set(workers.pool._processes)  # started at once, before the Dataset
         assert len(pids) == 2
-        grid = study.ScenarioGrid.from_function(
-            {"dampers": ("without", "with")},
-            lambda dampers: td.reference_track(dampers=dampers == "with"),
-        )
-        settings = study.StudySettings(
-            frequency=(50.0, 1500.0, 25.0),
-            band_min=400.0,
-            band_max=1000.0,
-            partition_extent_bays=8,
-            points_per_band=2,
-            outputs=("receptance", "tdr", "support_stiffness"),
-        )
-        ds = study.compute_study(grid, settings, progress=False)
+        ds = _dampers_study(("receptance", "tdr", "support_stiffness"))
         early = write_report(ds, tmp_path / "early", progress=False, workers=workers)
         again = write_report(ds, tmp_path / "again", progress=False, workers=workers)
     assert all(not _alive(pid) for pid in pids)
