@@ -143,7 +143,7 @@ def write_report(
     step = bar.step
 
     tmp: Path | None = None
-    lock: _RunLock | None = None
+    lock = _RunLock()  # no file yet: released in the finally below, whenever stopped
     try:
         # named before it is made (not by mkdtemp): a signal at any moment after the folder
         # exists finds it in ``tmp`` and removes it
@@ -153,7 +153,7 @@ def write_report(
                 tmp.mkdir(mode=0o700)
             except FileExistsError:
                 tmp = None
-        lock = _RunLock(tmp)
+        lock.also(tmp)
         publish(tmp)  # mkdtemp makes 0700; the report gets the umask's permissions
         for sub in ("tables", "figures", "data"):
             (tmp / sub).mkdir()
@@ -197,8 +197,7 @@ def write_report(
             _remove_tree(tmp)
         raise
     finally:
-        if lock is not None:
-            lock.release()
+        lock.release()
         bar.close()
     return written
 
@@ -250,25 +249,31 @@ class _RunLock:
     meanwhile lands in a folder that the next run removes as stale).
     """
 
-    def __init__(self, folder: Path) -> None:
-        self.handles: list[tuple[Path, Any]] = []
-        self.also(folder)
+    def __init__(self, folder: Path | None = None) -> None:
+        self.paths: list[Path] = []
+        self.handles: list[Any] = []
+        if folder is not None:
+            self.also(folder)
 
     def also(self, folder: Path) -> None:
-        """Lock ``folder`` too."""
+        """Lock ``folder`` (its lock file is named before it is made, so that
+        :meth:`release` removes it whenever an interrupt stops this call)."""
         path = folder.with_name(folder.name + ".lock")
+        self.paths.append(path)
         handle = open(path, "w")  # noqa: SIM115 - held open for the run: the lock lives with it
+        self.handles.append(handle)
         if fcntl is not None:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         handle.write(f"{os.getpid()}\n")
         handle.flush()
-        self.handles.append((path, handle))
 
     def release(self) -> None:
-        for path, handle in self.handles:
+        """Remove every lock file and let go of the locks."""
+        for path in self.paths:
             path.unlink(missing_ok=True)
+        for handle in self.handles:
             handle.close()
-        self.handles = []
+        self.paths, self.handles = [], []
 
 
 def _is_locked(lock_path: Path) -> bool:
